@@ -1,0 +1,273 @@
+"""Dataclass schemas for everything a scenario YAML file can say, their loading and validation.
+
+Files are loaded with ``pydrake.common.yaml.yaml_load_typed`` (an unknown or ill-typed field is an error), then
+``validate`` checks every value against its allowed range and raises ``ConfigError`` naming the field.
+Angles in YAML are in degrees (fields ending in ``_deg``); everything else is SI.
+"""
+
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DIAGRAMS_DIR = REPO_ROOT / "diagrams"
+MODELS_DIR = REPO_ROOT / "models"
+
+
+class ConfigError(ValueError):
+    """A configuration value outside its allowed range; the message names the field."""
+
+
+def _zeros3() -> list[float]:
+    return [0.0, 0.0, 0.0]
+
+
+# ---------------------------------------------------------------------------------------------------- hand wrenches
+@dataclass
+class WrenchLevelConfig:
+    """Ramp (cubic, over ``ramp`` seconds from ``time``) to a new constant wrench acting on the robot (world frame)."""
+
+    time: float = 0.0
+    ramp: float = 1.0
+    force: list[float] = field(default_factory=_zeros3)
+    moment: list[float] = field(default_factory=_zeros3)
+
+
+@dataclass
+class WrenchSinusoidConfig:
+    """amplitude * sin(2 pi (t - start) / period + phase) for ``cycles`` periods from ``start``."""
+
+    start: float = 0.0
+    period: float = 1.0
+    cycles: float = 1.0
+    force: list[float] = field(default_factory=_zeros3)
+    moment: list[float] = field(default_factory=_zeros3)
+    phase_deg: float = 0.0
+
+
+@dataclass
+class WrenchProfileConfig:
+    levels: list[WrenchLevelConfig] = field(default_factory=list)
+    sinusoids: list[WrenchSinusoidConfig] = field(default_factory=list)
+
+
+@dataclass
+class HandConfig:
+    """A hand holding a fixed world point. ``reference`` is the planned wrench (the PG and the ST's gamma^d know it);
+    ``disturbance`` is applied in simulation on top of it and is unknown to the controller."""
+
+    contact: bool = True
+    position: list[float] = field(default_factory=_zeros3)
+    rpy_deg: list[float] = field(default_factory=_zeros3)
+    reference: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)
+    disturbance: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)
+
+
+# ---------------------------------------------------------------------------------------------------- footsteps
+@dataclass
+class StepLimitsConfig:
+    max_forward: float = 0.15
+    max_lateral: float = 0.10
+    max_yaw_deg: float = 12.5
+    nominal_width: float = 0.21
+    min_width: float = 0.15
+
+
+@dataclass
+class FootstepEntryConfig:
+    foot: str = "left"
+    x: float = 0.0
+    y: float = 0.0
+    yaw_deg: float = 0.0
+
+
+@dataclass
+class FootstepsConfig:
+    """kind: 'none' (stand), 'in_place' (``num_steps`` steps on the spot), 'walk' (``segments`` of relative midpoint
+    motion [dx, dy, dyaw_deg]), 'list' (explicit ``steps``, back to back)."""
+
+    kind: str = "none"
+    start_time: float = 1.0
+    step_duration: float = 0.8
+    double_support_ratio: float = 0.125
+    swing_height: float = 0.05
+    num_steps: int = 0
+    first_foot: str = "left"
+    segments: list[list[float]] = field(default_factory=list)
+    steps: list[FootstepEntryConfig] = field(default_factory=list)
+    zmp_inward_offset: float = 0.02
+    limits: StepLimitsConfig = field(default_factory=StepLimitsConfig)
+
+
+@dataclass
+class PlanConfig:
+    com_height: float = 0.825
+    midpoint: list[float] = field(default_factory=_zeros3)  # initial feet midpoint x, y, yaw_deg
+    footsteps: FootstepsConfig = field(default_factory=FootstepsConfig)
+    left_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False, position=[0.30, 0.25, 0.85]))
+    right_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False, position=[0.30, -0.25, 0.85]))
+
+
+# ---------------------------------------------------------------------------------------------------- controller
+@dataclass
+class PgConfig:
+    """Preview-control PG (section IV). ``kappa``: 'model' (eq. 3d) or 'one' (ablation: ZMP scale ignored);
+    ``hand_wrenches``: 'use' or 'ignore' (ablation: the PG plans as if there were no hand wrenches)."""
+
+    dt: float = 0.002
+    horizon: float = 2.0
+    Q: float = 1.0
+    R: float = 1e-8
+    kappa: str = "model"
+    hand_wrenches: str = "use"
+
+
+@dataclass
+class RobotConfig:
+    """Robot parameters the controller needs. ``mass`` 0 means: from the model."""
+
+    mass: float = 0.0
+    sole_half_length: float = 0.10  # CoP region of each sole, about the sole frame (mc_rtc's JVRC-1 values)
+    sole_half_width: float = 0.04
+
+
+@dataclass
+class ScenarioConfig:
+    description: str = ""
+    duration: float = 10.0
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    plan: PlanConfig = field(default_factory=PlanConfig)
+    pg: PgConfig = field(default_factory=PgConfig)
+
+
+# ---------------------------------------------------------------------------------------------------- validation
+def _require(cond: bool, path: str, allowed: str, value: Any) -> None:
+    if not cond:
+        raise ConfigError(f"{path}: {allowed}, got {value!r}")
+
+
+def _vec(path: str, value, n: int = 3) -> None:
+    _require(len(value) == n and all(math.isfinite(v) for v in value), path, f"must be {n} finite numbers", value)
+
+
+def _validate_profile(path: str, p: WrenchProfileConfig) -> None:
+    prev = -math.inf
+    for i, lv in enumerate(p.levels):
+        q = f"{path}.levels[{i}]"
+        _require(lv.ramp >= 0.0, f"{q}.ramp", "must be >= 0 s", lv.ramp)
+        _require(lv.time >= prev - 1e-12, f"{q}.time", f"must be >= the previous level's end {prev} s", lv.time)
+        _vec(f"{q}.force", lv.force)
+        _vec(f"{q}.moment", lv.moment)
+        prev = lv.time + lv.ramp
+    for i, sn in enumerate(p.sinusoids):
+        q = f"{path}.sinusoids[{i}]"
+        _require(sn.period > 0.0, f"{q}.period", "must be > 0 s", sn.period)
+        _require(sn.cycles >= 0.0, f"{q}.cycles", "must be >= 0", sn.cycles)
+        _vec(f"{q}.force", sn.force)
+        _vec(f"{q}.moment", sn.moment)
+
+
+def validate(cfg: ScenarioConfig) -> ScenarioConfig:
+    """Check every field's range; raise ConfigError naming the first bad field. Returns ``cfg``."""
+    _require(cfg.duration > 0.0, "duration", "must be > 0 s", cfg.duration)
+    r = cfg.robot
+    _require(r.mass >= 0.0, "robot.mass", "must be >= 0 kg (0: from the model)", r.mass)
+    _require(r.sole_half_length > 0.0, "robot.sole_half_length", "must be > 0 m", r.sole_half_length)
+    _require(r.sole_half_width > 0.0, "robot.sole_half_width", "must be > 0 m", r.sole_half_width)
+    p = cfg.plan
+    _require(p.com_height > 0.0, "plan.com_height", "must be > 0 m", p.com_height)
+    _vec("plan.midpoint", p.midpoint)
+    fs = p.footsteps
+    kinds = ("none", "in_place", "walk", "list")
+    _require(fs.kind in kinds, "plan.footsteps.kind", f"must be one of {kinds}", fs.kind)
+    _require(fs.start_time >= 0.0, "plan.footsteps.start_time", "must be >= 0 s", fs.start_time)
+    _require(fs.step_duration > 0.0, "plan.footsteps.step_duration", "must be > 0 s", fs.step_duration)
+    _require(
+        0.0 < fs.double_support_ratio < 1.0,
+        "plan.footsteps.double_support_ratio",
+        "must be in (0, 1)",
+        fs.double_support_ratio,
+    )
+    _require(0.0 <= fs.swing_height <= 0.3, "plan.footsteps.swing_height", "must be in [0, 0.3] m", fs.swing_height)
+    _require(fs.num_steps >= 0, "plan.footsteps.num_steps", "must be >= 0", fs.num_steps)
+    _require(fs.first_foot in ("left", "right"), "plan.footsteps.first_foot", "must be 'left' or 'right'", fs.first_foot)
+    for i, seg in enumerate(fs.segments):
+        _vec(f"plan.footsteps.segments[{i}]", seg)
+    for i, st in enumerate(fs.steps):
+        _require(st.foot in ("left", "right"), f"plan.footsteps.steps[{i}].foot", "must be 'left' or 'right'", st.foot)
+    _require(
+        0.0 <= fs.zmp_inward_offset < r.sole_half_width,
+        "plan.footsteps.zmp_inward_offset",
+        f"must be in [0, robot.sole_half_width = {r.sole_half_width}) m",
+        fs.zmp_inward_offset,
+    )
+    lim = fs.limits
+    for name in ("max_forward", "max_lateral", "nominal_width", "min_width", "max_yaw_deg"):
+        _require(getattr(lim, name) > 0.0, f"plan.footsteps.limits.{name}", "must be > 0", getattr(lim, name))
+    _require(
+        lim.min_width <= lim.nominal_width,
+        "plan.footsteps.limits.min_width",
+        f"must be <= nominal_width = {lim.nominal_width} m",
+        lim.min_width,
+    )
+    for hand in ("left_hand", "right_hand"):
+        h: HandConfig = getattr(p, hand)
+        _vec(f"plan.{hand}.position", h.position)
+        _vec(f"plan.{hand}.rpy_deg", h.rpy_deg)
+        _validate_profile(f"plan.{hand}.reference", h.reference)
+        _validate_profile(f"plan.{hand}.disturbance", h.disturbance)
+    pg = cfg.pg
+    _require(0.0 < pg.dt <= 0.05, "pg.dt", "must be in (0, 0.05] s", pg.dt)
+    _require(pg.horizon >= 10 * pg.dt, "pg.horizon", f"must be >= 10 pg.dt = {10 * pg.dt} s", pg.horizon)
+    _require(pg.Q > 0.0, "pg.Q", "must be > 0", pg.Q)
+    _require(pg.R > 0.0, "pg.R", "must be > 0", pg.R)
+    _require(pg.kappa in ("model", "one"), "pg.kappa", "must be 'model' or 'one'", pg.kappa)
+    _require(pg.hand_wrenches in ("use", "ignore"), "pg.hand_wrenches", "must be 'use' or 'ignore'", pg.hand_wrenches)
+    return cfg
+
+
+# ---------------------------------------------------------------------------------------------------- loading
+def load_scenario(path: str | Path | None = None, data: str | None = None) -> ScenarioConfig:
+    """Load and validate a scenario from a YAML file (or a YAML string)."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    try:
+        if data is not None:
+            cfg = yaml_load_typed(schema=ScenarioConfig, data=data)
+        else:
+            cfg = yaml_load_typed(schema=ScenarioConfig, filename=str(path))
+    except (RuntimeError, ValueError) as e:
+        where = f"{path}: " if path is not None else ""
+        raise ConfigError(f"{where}{e}") from e
+    return validate(cfg)
+
+
+def resolve_scenario_path(name_or_path: str) -> Path:
+    """A scenario name (file stem in diagrams/) or a path to a YAML file."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") and p.exists():
+        return p
+    candidate = DIAGRAMS_DIR / f"{name_or_path}.yaml"
+    if candidate.exists():
+        return candidate
+    names = sorted(f.stem for f in DIAGRAMS_DIR.glob("*.yaml"))
+    raise ConfigError(f"unknown scenario {name_or_path!r}: not a YAML file, and not one of {names}")
+
+
+def dump_scenario(cfg: ScenarioConfig) -> str:
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(cfg)
+
+
+def asdict(cfg) -> dict:
+    return dataclasses.asdict(cfg)
+
+
+def deg(values) -> np.ndarray:
+    return np.radians(np.asarray(values, dtype=float))

@@ -1,0 +1,208 @@
+"""The reference plan of a scenario, sampled once on the controller's time grid. Pure numpy.
+
+Everything the ReferenceGenerator outputs is known in advance (footsteps, hand poses, planned hand wrenches), so it is
+computed here once, over the whole run plus one preview horizon, and the generator only indexes into these arrays:
+the ext-ZMP horizon kappa(t) z_ref(t) - gamma(t) (eq. 9) of every tick is a slice, not a per-tick computation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lomanip import dynamics
+from lomanip.config import HandConfig, ScenarioConfig, WrenchProfileConfig
+from lomanip.footsteps import FEET, Footstep, FootstepPlan, StepLimits, feet_from_midpoint, step_in_place, walk
+from lomanip.profiles import Level, Sinusoid, WrenchProfile
+
+HANDS = ("left", "right")
+
+
+def wrench_profile(cfg: WrenchProfileConfig) -> WrenchProfile:
+    """Build a pure WrenchProfile from its config."""
+    return WrenchProfile(
+        levels=tuple(
+            Level(lv.time, lv.ramp, np.asarray(lv.force, float), np.asarray(lv.moment, float)) for lv in cfg.levels
+        ),
+        sinusoids=tuple(
+            Sinusoid(
+                sn.start,
+                sn.period,
+                sn.cycles,
+                np.asarray(sn.force, float),
+                np.asarray(sn.moment, float),
+                math.radians(sn.phase_deg),
+            )
+            for sn in cfg.sinusoids
+        ),
+    )
+
+
+def footstep_plan(cfg: ScenarioConfig) -> FootstepPlan:
+    """The FootstepPlan a scenario's ``plan.footsteps`` describes."""
+    fs = cfg.plan.footsteps
+    lim = fs.limits
+    limits = StepLimits(
+        max_forward=lim.max_forward,
+        max_lateral=lim.max_lateral,
+        max_yaw=math.radians(lim.max_yaw_deg),
+        nominal_width=lim.nominal_width,
+        min_width=lim.min_width,
+    )
+    mid = np.array([cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2])])
+    common = dict(
+        duration=fs.step_duration,
+        double_support_ratio=fs.double_support_ratio,
+        swing_height=fs.swing_height,
+        limits=limits,
+        zmp_inward_offset=fs.zmp_inward_offset,
+    )
+    if fs.kind == "in_place":
+        return step_in_place(mid, fs.num_steps, fs.start_time, first_foot=fs.first_foot, **common)
+    if fs.kind == "walk":
+        segs = [(s[0], s[1], math.radians(s[2])) for s in fs.segments]
+        return walk(mid, segs, fs.start_time, **common)
+    left, right = feet_from_midpoint(mid, limits.nominal_width)
+    steps = []
+    if fs.kind == "list":
+        for i, st in enumerate(fs.steps):
+            steps.append(
+                Footstep(
+                    st.foot,
+                    st.x,
+                    st.y,
+                    math.radians(st.yaw_deg),
+                    fs.start_time + i * fs.step_duration,
+                    fs.step_duration,
+                    fs.double_support_ratio,
+                    fs.swing_height,
+                )
+            )
+    return FootstepPlan(left, right, steps, limits, fs.zmp_inward_offset)
+
+
+@dataclass
+class ReferencePlan:
+    """Reference trajectories sampled at ``times = k dt``, k = 0..N-1.
+
+    Arrays: ``zmp`` (N, 2) the foot reference ZMP; ``kappa`` (N,), ``gamma`` (N, 2) from the planned hand wrenches
+    (eqs. 3d-3f, ddc_z = 0, ZMP on the floor); ``ext_zmp`` (N, 2) = kappa zmp - gamma (eq. 9); ``feet[foot]`` with
+    ``pose`` (N, 6 xyz-rpy of the sole frame), ``velocity`` (N, 6), ``contact`` (N,); ``hands[hand]`` with ``pose``
+    (N, 6), ``force`` (N, 3), ``moment`` (N, 3) planned wrench acting on the robot in world, ``contact`` (N,).
+    """
+
+    dt: float
+    times: np.ndarray
+    mass: float
+    com_height: float
+    omega: float
+    footsteps: FootstepPlan
+    zmp: np.ndarray
+    kappa: np.ndarray
+    gamma: np.ndarray
+    ext_zmp: np.ndarray
+    feet: dict
+    hands: dict
+    horizon_steps: int
+
+    @property
+    def num_samples(self) -> int:
+        return int(self.times.size)
+
+    def index(self, t: float) -> int:
+        """Tick index of time t (floor to the grid), clipped so that a full horizon is always available."""
+        k = int(math.floor(t / self.dt + 1e-6))
+        return min(max(k, 0), self.num_samples - 1 - self.horizon_steps)
+
+    @classmethod
+    def from_config(cls, cfg: ScenarioConfig, mass: float, extra_time: float = 1.0) -> "ReferencePlan":
+        dt = cfg.pg.dt
+        n_h = int(round(cfg.pg.horizon / dt))
+        n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1
+        times = np.arange(n) * dt
+        steps = footstep_plan(cfg)
+        zmp = steps.sample_zmp(times)
+        feet = steps.sample_feet(times)
+        hands = {h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times) for h in HANDS}
+        positions = np.stack([hands[h]["pose"][:, :3] for h in HANDS], axis=1)
+        contact = np.stack([hands[h]["contact"] for h in HANDS], axis=1)[..., None]
+        forces = np.stack([hands[h]["force"] for h in HANDS], axis=1) * contact
+        moments = np.stack([hands[h]["moment"] for h in HANDS], axis=1) * contact
+        kappa, gamma = dynamics.zmp_scale_offset_arrays(mass, positions, forces, moments, zmp_height=0.0)
+        return cls(
+            dt=dt,
+            times=times,
+            mass=mass,
+            com_height=cfg.plan.com_height,
+            omega=dynamics.omega(cfg.plan.com_height),
+            footsteps=steps,
+            zmp=zmp,
+            kappa=kappa,
+            gamma=gamma,
+            ext_zmp=dynamics.ext_zmp(zmp, kappa, gamma),
+            feet=feet,
+            hands=hands,
+            horizon_steps=n_h,
+        )
+
+    def in_support(self, k: np.ndarray, points: np.ndarray, half_length: float, half_width: float, tol=1e-9):
+        """Whether each point (M, 2) at tick k (M,) lies in the support polygon (convex hull of the CoP rectangles of
+        the feet in contact at that tick)."""
+        k = np.asarray(k)
+        pts = np.asarray(points)
+        out = np.zeros(k.size, dtype=bool)
+        for i, (kk, p) in enumerate(zip(k, pts)):
+            corners = [
+                sole_corners(self.feet[f]["pose"][kk], half_length, half_width)
+                for f in FEET
+                if self.feet[f]["contact"][kk]
+            ]
+            out[i] = point_in_convex_hull(p, np.concatenate(corners), tol)
+        return out
+
+
+def hand_trajectory(h: HandConfig, times: np.ndarray) -> dict:
+    n = times.size
+    pose = np.zeros((n, 6))
+    pose[:, :3] = h.position
+    pose[:, 3:] = np.radians(h.rpy_deg)
+    force, moment = wrench_profile(h.reference).evaluate(times)
+    return {"pose": pose, "force": force, "moment": moment, "contact": np.full(n, bool(h.contact))}
+
+
+def sole_corners(pose6: np.ndarray, half_length: float, half_width: float) -> np.ndarray:
+    """Corners (4, 2) of a sole rectangle in world for a sole pose (x, y, z, roll, pitch, yaw)."""
+    c, s = math.cos(pose6[5]), math.sin(pose6[5])
+    local = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * [half_length, half_width]
+    return pose6[:2] + local @ np.array([[c, s], [-s, c]])
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull (Andrew's monotone chain) of 2-D points."""
+    pts = sorted(map(tuple, np.asarray(points)))
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def point_in_convex_hull(p: np.ndarray, points: np.ndarray, tol: float = 1e-9) -> bool:
+    hull = convex_hull(points)
+    edges = np.roll(hull, -1, axis=0) - hull
+    rel = np.asarray(p) - hull
+    return bool(np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= -tol))
+

@@ -1,0 +1,68 @@
+"""ReferenceGenerator: the plan of Fig. 1's top block as Drake output ports.
+
+Memoryless: every output is a function of time only, read from a ``ReferencePlan`` sampled once on the controller
+grid (index k = floor(t / dt)), so evaluating it costs a slice copy. Horizons hold samples k..k+N_h (N_h + 1 rows,
+row 0 is "now"); 2-D horizons are flattened row-major (x0, y0, x1, y1, ...).
+
+Output ports (world frame, SI):
+- ``zmp_ref_horizon`` 2(N_h+1), ``kappa_horizon`` N_h+1, ``gamma_horizon`` 2(N_h+1): the PG's inputs; it builds
+  the ext-ZMP horizon kappa z_ref - gamma (eq. 9) from them, applying its ablation switches;
+- ``zmp_ref`` 2, ``ext_zmp_ref`` 2, ``kappa`` 1, ``gamma`` 2: the same at tick k (planned, from the reference wrenches);
+- ``{left,right}_foot_pose`` 6 (sole frame x, y, z, roll, pitch, yaw), ``{left,right}_foot_velocity`` 6
+  (v, omega), ``contact_phase`` 2 (left, right in contact: 1.0 or 0.0);
+- ``{left,right}_hand_pose`` 6, ``{left,right}_hand_wrench`` 6: the planned wrench acting on the robot in world,
+  Drake's spatial-force order (moment, force), zero when the hand is not in contact.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from lomanip.plan import FEET, HANDS, ReferencePlan
+
+
+class ReferenceGenerator(LeafSystem):
+    def __init__(self, plan: ReferencePlan):
+        super().__init__()
+        self.plan = plan
+        n_h = plan.horizon_steps
+        self._n_h = n_h
+        self._zmp_flat = np.ascontiguousarray(plan.zmp).ravel()
+        self._gamma_flat = np.ascontiguousarray(plan.gamma).ravel()
+        self._hand_wrench = {}
+        for h in HANDS:
+            w = np.concatenate([plan.hands[h]["moment"], plan.hands[h]["force"]], axis=1)
+            self._hand_wrench[h] = w * plan.hands[h]["contact"][:, None]
+        self._contact = np.stack([plan.feet[f]["contact"] for f in FEET], axis=1).astype(float)
+        time_only = {self.time_ticket()}
+
+        def horizon(name, flat, width):
+            def calc(context, output):
+                k = plan.index(context.get_time())
+                output.get_mutable_value()[:] = flat[width * k : width * (k + n_h + 1)]
+
+            self.DeclareVectorOutputPort(name, width * (n_h + 1), calc, prerequisites_of_calc=time_only)
+
+        def now(name, array):
+            width = 1 if array.ndim == 1 else array.shape[1]
+
+            def calc(context, output):
+                output.get_mutable_value()[:] = array[plan.index(context.get_time())]
+
+            self.DeclareVectorOutputPort(name, width, calc, prerequisites_of_calc=time_only)
+
+        horizon("zmp_ref_horizon", self._zmp_flat, 2)
+        horizon("kappa_horizon", plan.kappa, 1)
+        horizon("gamma_horizon", self._gamma_flat, 2)
+        now("zmp_ref", plan.zmp)
+        now("ext_zmp_ref", plan.ext_zmp)
+        now("kappa", plan.kappa)
+        now("gamma", plan.gamma)
+        for f in FEET:
+            now(f"{f}_foot_pose", plan.feet[f]["pose"])
+            now(f"{f}_foot_velocity", plan.feet[f]["velocity"])
+        now("contact_phase", self._contact)
+        for h in HANDS:
+            now(f"{h}_hand_pose", plan.hands[h]["pose"])
+            now(f"{h}_hand_wrench", self._hand_wrench[h])

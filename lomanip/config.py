@@ -128,6 +128,26 @@ class PgConfig:
 
 
 @dataclass
+class StConfig:
+    """DCM stabilizer (section V). Gains k_p, k_i, k_d are the conventional ones of (24); with
+    ``scale_gains_by_kappa`` (eq. 25) the feedback uses k / kappa. Filter "periods" are time constants T of
+    y += (dt / T)(x - y), as mc_rtc's cutoff periods. ``force_error_compensation`` false: gamma_bar_L = gamma_bar_H = 0
+    (ablation)."""
+
+    k_p: float = 1.25
+    k_i: float = 0.0
+    k_d: float = 0.0
+    scale_gains_by_kappa: bool = True
+    zmp_lag_rho: float = 20.0
+    integral_leak_period: float = 0.0  # 0: pure integral
+    integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
+    hand_wrench_filter_period: float = 0.05
+    gamma_split_period: float = 1.0
+    gamma_limit: float = 0.1
+    force_error_compensation: bool = True
+
+
+@dataclass
 class RobotConfig:
     """Robot parameters the controller needs. ``mass`` 0 means: from the model."""
 
@@ -143,6 +163,7 @@ class ScenarioConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
     plan: PlanConfig = field(default_factory=PlanConfig)
     pg: PgConfig = field(default_factory=PgConfig)
+    st: StConfig = field(default_factory=StConfig)
 
 
 # ---------------------------------------------------------------------------------------------------- validation
@@ -228,7 +249,17 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     _require(pg.R > 0.0, "pg.R", "must be > 0", pg.R)
     _require(pg.kappa in ("model", "one"), "pg.kappa", "must be 'model' or 'one'", pg.kappa)
     _require(pg.hand_wrenches in ("use", "ignore"), "pg.hand_wrenches", "must be 'use' or 'ignore'", pg.hand_wrenches)
+    validate_st(cfg.st)
     return cfg
+
+
+def validate_st(st: StConfig, prefix: str = "st") -> None:
+    for name in ("k_p", "k_i", "k_d", "integral_leak_period", "hand_wrench_filter_period", "gamma_split_period"):
+        v = getattr(st, name)
+        _require(v >= 0.0 and math.isfinite(v), f"{prefix}.{name}", "must be finite and >= 0", v)
+    _require(st.zmp_lag_rho > 0.0, f"{prefix}.zmp_lag_rho", "must be > 0 rad/s", st.zmp_lag_rho)
+    _require(st.integral_limit >= 0.0, f"{prefix}.integral_limit", "must be >= 0 m s", st.integral_limit)
+    _require(st.gamma_limit >= 0.0, f"{prefix}.gamma_limit", "must be >= 0 m", st.gamma_limit)
 
 
 # ---------------------------------------------------------------------------------------------------- loading

@@ -109,3 +109,74 @@ def simulate_planner(cfg: cfgmod.ScenarioConfig, duration: float | None = None) 
     sim.AdvanceTo(cfg.duration if duration is None else duration)
     meta = run_meta(cfg, "planner")
     return collect_log(planner.diagram, sim.get_context(), planner.loggers, meta)
+
+
+@dataclass
+class ReducedLoop:
+    """The DcmStabilizer closing the loop around a reduced robot (LipmZmpLagPlant)."""
+
+    diagram: Diagram
+    plant: object
+    stabilizer: object
+    loggers: dict[str, VectorLogSink]
+
+    def simulate(self, duration: float) -> Log:
+        sim = Simulator(self.diagram)
+        sim.Initialize()
+        sim.AdvanceTo(duration)
+        return collect_log(self.diagram, sim.get_context(), self.loggers, {"kind": "reduced"})
+
+
+def build_reduced_loop(
+    st,
+    dt: float,
+    mass: float,
+    com_height: float,
+    rho_plant: float,
+    hand_wrenches_fn,
+    kappa_desired: float = 1.0,
+    gamma_desired=(0.0, 0.0),
+    com_desired=(0.0, 0.0),
+    zmp_desired=(0.0, 0.0),
+    com0=(0.0, 0.0),
+    com_vel0=(0.0, 0.0),
+    plant_dt: float | None = None,
+) -> ReducedLoop:
+    """PG stand-in (constant desired signals) -> DcmStabilizer -> LipmZmpLagPlant -> back, with hand wrenches from
+    ``hand_wrenches_fn(t)`` acting on the plant and measured by the ST. Logs plant and ST signals every ``dt``."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from lomanip.dynamics import omega as lipm_omega
+    from lomanip.systems.reduced_models import HandWrenchSource, LipmZmpLagPlant
+    from lomanip.systems.stabilizer import DcmStabilizer
+
+    w = lipm_omega(com_height)
+    b = DiagramBuilder()
+    plant = b.AddNamedSystem(
+        "plant", LipmZmpLagPlant(mass, com_height, rho_plant, plant_dt or dt, com0, com_vel0, zmp0=zmp_desired)
+    )
+    st_sys = b.AddNamedSystem("st", DcmStabilizer(st, dt, mass, w))
+    hands = b.AddNamedSystem("hands", HandWrenchSource(hand_wrenches_fn))
+    desired = {
+        "com_desired": [*com_desired, com_height],
+        "com_vel_desired": [0.0, 0.0, 0.0],
+        "com_acc_desired": [0.0, 0.0, 0.0],
+        "zmp_desired": list(zmp_desired),
+        "kappa_desired": [kappa_desired],
+        "gamma_desired": list(gamma_desired),
+    }
+    for name, value in desired.items():
+        src = b.AddNamedSystem(f"pg_{name}", ConstantVectorSource(value))
+        b.Connect(src.get_output_port(), st_sys.GetInputPort(name))
+    for name in ("com", "com_vel", "zmp"):
+        b.Connect(plant.GetOutputPort(name), st_sys.GetInputPort(name))
+    b.Connect(hands.get_output_port(), st_sys.GetInputPort("hand_wrenches"))
+    b.Connect(hands.get_output_port(), plant.GetInputPort("hand_wrenches"))
+    b.Connect(st_sys.GetOutputPort("zmp_command"), plant.GetInputPort("zmp_command"))
+    loggers = {}
+    for name in ("com", "com_vel", "zmp", "dcm"):
+        loggers[f"plant.{name}"] = LogVectorOutput(plant.GetOutputPort(name), b, publish_period=dt)
+    for name in ("zmp_command", "dcm_error", "com_target", "dcm_target", "gamma_error", "gamma_error_low",
+                 "gamma_error_high", "gamma_error_high_rate", "net_wrench", "com_acc_command"):
+        loggers[f"st.{name}"] = LogVectorOutput(st_sys.GetOutputPort(name), b, publish_period=dt)
+    return ReducedLoop(b.Build(), plant, st_sys, loggers)

@@ -58,12 +58,14 @@ def zmp_scale_offset_arrays(
     zmp_height: float | np.ndarray,
     com_acc_z: float | np.ndarray = 0.0,
     gravity: float = GRAVITY,
+    check: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Vectorised eqs. (3d)-(3f).
 
     ``positions``, ``forces``, ``moments`` have shape (..., H, 3) for H contacts (H may be 0); ``zmp_height`` and
     ``com_acc_z`` broadcast against the leading dimensions (...). Returns kappa (...) and gamma (..., 2).
-    Raises ValueError when some kappa <= 0 (the contacts carry the robot's weight or more: outside the model).
+    Raises ValueError when some kappa <= 0 (the contacts carry the robot's weight or more: outside the model), unless
+    ``check`` is False (for measured wrenches at run time, where the caller saturates kappa itself).
     """
     if mass <= 0.0:
         raise ValueError(f"zmp_scale_offset: mass must be > 0, got {mass}")
@@ -79,7 +81,7 @@ def zmp_scale_offset_arrays(
     gamma = np.empty(kappa.shape + (2,))
     gamma[..., 0] = (lever * f[..., 0] - p[..., 0] * fz + n[..., 1]).sum(axis=-1) / zeta  # (3e)
     gamma[..., 1] = (lever * f[..., 1] - p[..., 1] * fz - n[..., 0]).sum(axis=-1) / zeta  # (3f)
-    if np.any(kappa <= 0.0):
+    if check and np.any(kappa <= 0.0):
         kappa_b, fz_b, zeta_b = np.broadcast_arrays(kappa, fz_sum, zeta)
         i = np.unravel_index(np.argmin(kappa_b), kappa_b.shape)
         raise ValueError(
@@ -132,3 +134,18 @@ def dcm(com: np.ndarray, com_vel: np.ndarray, omega_: float) -> np.ndarray:
 def dcm_rate(dcm_: np.ndarray, zmp: np.ndarray, kappa, gamma: np.ndarray, omega_: float) -> np.ndarray:
     """DCM dynamics with external forces, eq. (8): dxi = omega (xi - kappa z + gamma)."""
     return omega_ * (np.asarray(dcm_) - np.asarray(kappa)[..., None] * np.asarray(zmp) + np.asarray(gamma))
+
+
+# Hand wrenches on a vector port: per hand [position (3), moment (3), force (3)], world frame, left hand first.
+HAND_WRENCH_WIDTH = 9
+
+
+def pack_hand_wrenches(positions: np.ndarray, moments: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """(H, 3) positions, moments, forces -> flat vector of H * HAND_WRENCH_WIDTH."""
+    return np.concatenate([positions, moments, forces], axis=1).ravel()
+
+
+def unpack_hand_wrenches(vec: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Inverse of pack_hand_wrenches: (positions, moments, forces), each (H, 3) views."""
+    v = np.asarray(vec).reshape(-1, HAND_WRENCH_WIDTH)
+    return v[:, 0:3], v[:, 3:6], v[:, 6:9]

@@ -1,0 +1,104 @@
+"""DCM stabilizer with external-force error compensation: Murooka et al. 2021, section V. Pure numpy.
+
+Notation: *^d desired (PG), *^a actual (measured), *^c command; bar(*) = *^a - *^d. Horizontal 2-vectors.
+
+- (17)     gamma_bar = gamma_bar_L + gamma_bar_H (low-pass split, see ``low_pass_step``)
+- (18)-(19) CoM strategy: c'^d = c^d - gamma_bar_L, xi'^d = xi^d - gamma_bar_L, xi_bar' = xi^a - xi'^d
+- (25)     k_tilde = k / kappa
+- (22)/(26) z^c = z^d + k_tilde_p xi_bar' + k_tilde_i int(xi_bar') + k_tilde_d dxi_bar'
+                  + gamma_bar_H / kappa + dgamma_bar_H / (kappa rho)
+- (27)     ddc^c = omega^2 (c^d - kappa z^c + gamma^d)
+- (28)     net foot wrench realising a foot ZMP z^c, moments about the measured CoM
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lomanip.dynamics import GRAVITY, lipm_com_acceleration
+
+
+def low_pass_step(y: np.ndarray, x: np.ndarray, dt: float, period: float) -> np.ndarray:
+    """One step of mc_rtc's first-order low-pass y += (dt / T)(x - y); T is the "cutoff period" (a time constant).
+    T <= dt passes x through."""
+    if period <= dt:
+        return np.array(x, dtype=float, copy=True)
+    return y + (dt / period) * (x - y)
+
+
+def feedback_gains(k_p: float, k_i: float, k_d: float, kappa: float, scale_by_kappa: bool = True):
+    """Gains (k_tilde_p, k_tilde_i, k_tilde_d) of (22). With ``scale_by_kappa``, eq. (25): k_tilde = k / kappa, so the
+    closed loop (23) matches the conventional one (24) with gains k for any kappa."""
+    s = 1.0 / kappa if scale_by_kappa else 1.0
+    return k_p * s, k_i * s, k_d * s
+
+
+def dcm_error_rate(dcm_error: np.ndarray, zmp_error: np.ndarray, gamma_error: np.ndarray, kappa: float, omega: float):
+    """d/dt of the DCM error from its dynamics (14): omega (xi_bar - kappa z_bar^a + gamma_bar^a), using the measured
+    ZMP instead of differentiating a noisy DCM."""
+    return omega * (dcm_error - kappa * zmp_error + gamma_error)
+
+
+def zmp_command(
+    zmp_d: np.ndarray,
+    dcm_error: np.ndarray,
+    dcm_error_integral: np.ndarray,
+    dcm_error_rate_: np.ndarray,
+    gamma_h: np.ndarray,
+    gamma_h_rate: np.ndarray,
+    kappa: float,
+    rho: float,
+    gains: tuple[float, float, float],
+) -> np.ndarray:
+    """Command ZMP, eq. (26) (i.e. (22) added to z^d). ``gains`` = (k_tilde_p, k_tilde_i, k_tilde_d) from
+    ``feedback_gains``; ``dcm_error`` is xi_bar' of (19b)."""
+    kp, ki, kd = gains
+    return (
+        zmp_d
+        + kp * dcm_error
+        + ki * dcm_error_integral
+        + kd * dcm_error_rate_
+        + gamma_h / kappa
+        + gamma_h_rate / (kappa * rho)
+    )
+
+
+def com_acc_command(com_d: np.ndarray, zmp_c: np.ndarray, kappa: float, gamma_d: np.ndarray, omega: float):
+    """Command CoM acceleration, eq. (27a): omega^2 (c^d - kappa z^c + gamma^d) (= (27b))."""
+    return lipm_com_acceleration(com_d, zmp_c, kappa, gamma_d, omega)
+
+
+def net_foot_wrench(
+    mass: float,
+    com: np.ndarray,
+    com_acc: np.ndarray,
+    hand_positions: np.ndarray,
+    hand_moments: np.ndarray,
+    hand_forces: np.ndarray,
+    gravity: float = GRAVITY,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Net foot wrench of eq. (28): the feet must supply m (ddc + g) minus the hand forces, with zero angular momentum
+    rate about ``com``. Returns (moment about the world origin n_O, force f), both world 3-vectors; hand arrays (H, 3).
+    """
+    total = mass * (np.asarray(com_acc, dtype=float) + np.array([0.0, 0.0, gravity]))
+    f = total - hand_forces.sum(axis=0)
+    # sum of moments about c vanishes: (n_O - c x f) + sum((p - c) x f_ex + n_ex) = 0
+    n_o = np.cross(com, total) - (np.cross(hand_positions, hand_forces) + hand_moments).sum(axis=0)
+    return n_o, f
+
+
+def wrench_zmp(n_o: np.ndarray, f: np.ndarray, height: float = 0.0) -> np.ndarray:
+    """Point of the plane z = ``height`` where the wrench (moment n_O about the origin, force f) has no horizontal
+    moment: its CoP / ZMP."""
+    return np.array([(-n_o[1] + height * f[0]) / f[2], (n_o[0] + height * f[1]) / f[2]])
+
+
+def realised_com_acc(
+    com: np.ndarray, zmp_c: np.ndarray, kappa_a: float, gamma_a: np.ndarray, omega: float
+) -> np.ndarray:
+    """The CoM acceleration (4) the robot gets at its measured state when its foot ZMP is z^c and the hands apply the
+    measured wrenches (kappa^a, gamma^a): the acceleration (28) is evaluated with, so that the net wrench's CoP is
+    exactly z^c."""
+    acc = np.zeros(3)
+    acc[:2] = lipm_com_acceleration(com[:2], zmp_c, kappa_a, gamma_a, omega)
+    return acc

@@ -148,6 +148,34 @@ class StConfig:
 
 
 @dataclass
+class WrenchQpConfig:
+    """Foot wrench distribution QP (wrench_qp.py): contact wrench cones of the soles (robot.sole_*), costs."""
+
+    friction: float = 0.7
+    min_normal_force: float = 15.0
+    weight_ankle: float = 100.0
+    weight_pressure: float = 1.0
+    weight_net_moment: float = 1e4
+
+
+@dataclass
+class FootDampingConfig:
+    """Foot damping control (foot_damping.py), mc_rtc's JVRC-1 values. Ankle (CoP) damping: angular velocity =
+    ``cop_admittance`` x (measured - desired sole torque), saturated; foot force difference control in double support:
+    relative vertical velocity = ``dfz_admittance`` x force-difference error - ``dfz_damping`` x height difference;
+    ``vdc_frequency`` pulls the mean height offset back to 0."""
+
+    cop_admittance: float = 0.01  # rad / (N m s)
+    max_angular_velocity: float = 0.3  # rad/s
+    max_angle: float = 0.2  # rad
+    dfz_admittance: float = 1e-4  # m / (N s)
+    dfz_damping: float = 0.0  # 1/s
+    vdc_frequency: float = 1.0  # 1/s
+    max_height_offset: float = 0.04  # m
+    wrench_filter_period: float = 0.01  # s, low-pass of the measured foot wrenches
+
+
+@dataclass
 class RobotConfig:
     """Robot parameters the controller needs. ``mass`` 0 means: from the model."""
 
@@ -164,6 +192,8 @@ class ScenarioConfig:
     plan: PlanConfig = field(default_factory=PlanConfig)
     pg: PgConfig = field(default_factory=PgConfig)
     st: StConfig = field(default_factory=StConfig)
+    qp: WrenchQpConfig = field(default_factory=WrenchQpConfig)
+    damping: FootDampingConfig = field(default_factory=FootDampingConfig)
 
 
 # ---------------------------------------------------------------------------------------------------- validation
@@ -250,7 +280,26 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     _require(pg.kappa in ("model", "one"), "pg.kappa", "must be 'model' or 'one'", pg.kappa)
     _require(pg.hand_wrenches in ("use", "ignore"), "pg.hand_wrenches", "must be 'use' or 'ignore'", pg.hand_wrenches)
     validate_st(cfg.st)
+    validate_qp(cfg.qp)
+    validate_damping(cfg.damping)
     return cfg
+
+
+def validate_qp(q: WrenchQpConfig, prefix: str = "qp") -> None:
+    _require(q.friction > 0.0, f"{prefix}.friction", "must be > 0", q.friction)
+    _require(q.min_normal_force >= 0.0, f"{prefix}.min_normal_force", "must be >= 0 N", q.min_normal_force)
+    for name in ("weight_ankle", "weight_net_moment"):
+        _require(getattr(q, name) > 0.0, f"{prefix}.{name}", "must be > 0", getattr(q, name))
+    _require(q.weight_pressure >= 0.0, f"{prefix}.weight_pressure", "must be >= 0", q.weight_pressure)
+
+
+def validate_damping(d: FootDampingConfig, prefix: str = "damping") -> None:
+    for name in ("cop_admittance", "max_angular_velocity", "max_angle", "dfz_admittance", "dfz_damping",
+                 "vdc_frequency", "max_height_offset", "wrench_filter_period"):
+        v = getattr(d, name)
+        _require(v >= 0.0 and math.isfinite(v), f"{prefix}.{name}", "must be finite and >= 0", v)
+    _require(d.cop_admittance <= 0.1, f"{prefix}.cop_admittance", "must be in [0, 0.1] rad/(N m s)", d.cop_admittance)
+    _require(d.max_angle <= 0.5, f"{prefix}.max_angle", "must be in [0, 0.5] rad", d.max_angle)
 
 
 def validate_st(st: StConfig, prefix: str = "st") -> None:

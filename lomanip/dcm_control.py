@@ -87,12 +87,6 @@ def net_foot_wrench(
     return n_o, f
 
 
-def wrench_zmp(n_o: np.ndarray, f: np.ndarray, height: float = 0.0) -> np.ndarray:
-    """Point of the plane z = ``height`` where the wrench (moment n_O about the origin, force f) has no horizontal
-    moment: its CoP / ZMP."""
-    return np.array([(-n_o[1] + height * f[0]) / f[2], (n_o[0] + height * f[1]) / f[2]])
-
-
 def realised_com_acc(
     com: np.ndarray, zmp_c: np.ndarray, kappa_a: float, gamma_a: np.ndarray, omega: float
 ) -> np.ndarray:

@@ -136,6 +136,12 @@ def dcm_rate(dcm_: np.ndarray, zmp: np.ndarray, kappa, gamma: np.ndarray, omega_
     return omega_ * (np.asarray(dcm_) - np.asarray(kappa)[..., None] * np.asarray(zmp) + np.asarray(gamma))
 
 
+def wrench_zmp(n_o: np.ndarray, f: np.ndarray, height: float = 0.0) -> np.ndarray:
+    """Point of the plane z = ``height`` where the wrench (moment n_O about the origin, force f) has no horizontal
+    moment: its CoP / ZMP."""
+    return np.array([(-n_o[1] + height * f[0]) / f[2], (n_o[0] + height * f[1]) / f[2]])
+
+
 # Hand wrenches on a vector port: per hand [position (3), moment (3), force (3)], world frame, left hand first.
 HAND_WRENCH_WIDTH = 9
 

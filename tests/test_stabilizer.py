@@ -8,7 +8,7 @@ import scipy.linalg
 from lomanip import dcm_control as dc
 from lomanip.config import StConfig
 from lomanip.diagram import build_reduced_loop
-from lomanip.dynamics import GRAVITY, omega, pack_hand_wrenches, zmp_scale_offset_arrays
+from lomanip.dynamics import GRAVITY, omega, pack_hand_wrenches, wrench_zmp, zmp_scale_offset_arrays
 from lomanip.systems.stabilizer import DcmStabilizer, NetFootWrench
 
 M, H = 62.4, 0.825
@@ -171,7 +171,7 @@ def test_net_wrench_without_hand_forces():
     # command ZMP below the CoM: ddc = 0, f = m g, CoP below the CoM
     w, _, _ = net_wrench(com[:2], com, zero, zero, zero)
     np.testing.assert_allclose(w[3:], [0, 0, M * GRAVITY], rtol=1e-12)
-    np.testing.assert_allclose(dc.wrench_zmp(w[:3], w[3:]), com[:2], atol=1e-12)
+    np.testing.assert_allclose(wrench_zmp(w[:3], w[3:]), com[:2], atol=1e-12)
     # a command ZMP behind the CoM accelerates it forward: f_x = m omega^2 (c - z)
     w, _, _ = net_wrench(com[:2] - [0.02, 0.0], com, zero, zero, zero)
     assert w[3] == pytest.approx(M * W**2 * 0.02, rel=1e-12)
@@ -194,7 +194,7 @@ def test_net_wrench_with_hand_forces_balances_newton_euler():
         moment_c = (w[:3] - np.cross(com, w[3:])) + (np.cross(p - com, f) + n).sum(axis=0)
         assert np.abs(moment_c).max() < 1e-9 * M * GRAVITY
         # and the feet's CoP is the command ZMP
-        np.testing.assert_allclose(dc.wrench_zmp(w[:3], w[3:]), zmp_c, atol=1e-9)
+        np.testing.assert_allclose(wrench_zmp(w[:3], w[3:]), zmp_c, atol=1e-9)
 
 
 def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
@@ -211,7 +211,7 @@ def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
         sys.GetInputPort(k).FixValue(ctx, v)
     w = sys.GetOutputPort("net_wrench").Eval(ctx)
     z_c = sys.GetOutputPort("zmp_command").Eval(ctx)
-    np.testing.assert_allclose(dc.wrench_zmp(w[:3], w[3:]), z_c, atol=1e-12)
+    np.testing.assert_allclose(wrench_zmp(w[:3], w[3:]), z_c, atol=1e-12)
     np.testing.assert_allclose(w[3:] + f.sum(axis=0), M * (dc.realised_com_acc(
         np.array(values["com"]), z_c, *zmp_scale_offset_arrays(M, p, f, np.zeros((2, 3)), 0.0), W) + [0, 0, GRAVITY]))
 

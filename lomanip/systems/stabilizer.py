@@ -28,27 +28,10 @@ from pydrake.systems.primitives import DiscreteDerivative
 from lomanip import dcm_control as dc
 from lomanip.config import StConfig, validate_st
 from lomanip.dynamics import unpack_hand_wrenches, zmp_scale_offset_arrays
+from lomanip.systems.bundle import declare_bundle
 from lomanip.systems.filters import DiscreteLowPass
 
 KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 3d's model ends at kappa = 0)
-
-
-def _bundle_port(system: LeafSystem, name: str, layout: dict[str, slice], bundle_port, sizes: dict[str, int]):
-    """Declare an output port ``name`` that slices the cached bundle port."""
-    sl = layout[name]
-
-    def calc(context, output):
-        output.get_mutable_value()[:] = bundle_port.Eval(context)[sl]
-
-    system.DeclareVectorOutputPort(name, sizes[name], calc, prerequisites_of_calc={bundle_port.cache_entry().ticket()})
-
-
-def _layout(sizes: dict[str, int]) -> tuple[dict[str, slice], int]:
-    out, i = {}, 0
-    for name, n in sizes.items():
-        out[name] = slice(i, i + n)
-        i += n
-    return out, i
 
 
 class ForceErrorFilter(LeafSystem):
@@ -63,16 +46,9 @@ class ForceErrorFilter(LeafSystem):
         self._gamma_d = self.DeclareVectorInputPort("gamma_desired", 2)
         self._low = self.DeclareDiscreteState(2)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
-        self._layout, n = _layout(self.SIZES)
-        bundle = self.DeclareVectorOutputPort(
-            "bundle",
-            n,
-            self._calc_bundle,
-            prerequisites_of_calc={self.discrete_state_ticket(self._low), self.all_input_ports_ticket()},
+        self._layout, self._bundle = declare_bundle(
+            self, self.SIZES, self._calc_bundle, {self.discrete_state_ticket(self._low), self.all_input_ports_ticket()}
         )
-        for name in self.SIZES:
-            _bundle_port(self, name, self._layout, bundle, self.SIZES)
-        self._bundle = bundle
 
     def _signals(self, context):
         p, n, f = unpack_hand_wrenches(self._wrench.Eval(context))
@@ -131,16 +107,12 @@ class DcmFeedback(LeafSystem):
         self._in = {name: self.DeclareVectorInputPort(name, n) for name, n in self.INPUTS.items()}
         self._integral = self.DeclareDiscreteState(2)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
-        self._layout, n = _layout(self.SIZES)
-        bundle = self.DeclareVectorOutputPort(
-            "bundle",
-            n,
+        self._layout, self._bundle = declare_bundle(
+            self,
+            self.SIZES,
             self._calc_bundle,
-            prerequisites_of_calc={self.discrete_state_ticket(self._integral), self.all_input_ports_ticket()},
+            {self.discrete_state_ticket(self._integral), self.all_input_ports_ticket()},
         )
-        for name in self.SIZES:
-            _bundle_port(self, name, self._layout, bundle, self.SIZES)
-        self._bundle = bundle
 
     def _u(self, context, name):
         return self._in[name].Eval(context)

@@ -1,0 +1,120 @@
+"""FootDampingControl: realises the desired foot wrenches by moving the feet (Kajita et al. 2010; Caron et al. 2019).
+
+Per foot in contact (its sole frame, measured wrench low-passed):
+- ankle (CoP) damping: omega_xy = A_cop (tau^a - tau^d)_xy, saturated to ``max_angular_velocity``, integrated into a
+  roll/pitch correction bounded by ``max_angle``. tau is the ground's torque on the foot at the sole centre, so a measured
+  CoP ahead of the desired one (tau_y^a < tau_y^d) tilts the toe up, which moves the CoP back;
+- foot force difference control, in double support: the relative height of the feet moves by
+  d(z_L - z_R)/dt = -A_dfz ((f_Lz^d - f_Rz^d) - (f_Lz^a - f_Rz^a)) - D_dfz (z_L - z_R): an under-loaded foot is lowered;
+  the mean offset decays at ``vdc_frequency`` (vertical drift compensation); offsets bounded by ``max_height_offset``.
+A swinging foot follows its reference untouched and its corrections are reset, so it lands on its reference pose.
+
+Inputs: ``{left,right}_foot_pose`` 6 and ``{left,right}_foot_velocity`` 6 (references, sole frames, xyz-rpy and
+(v, omega) in world), ``contact_phase`` 2, ``{left,right}_foot_wrench_desired`` 6 (sole frame, from the QP),
+``{left,right}_foot_wrench_measured`` 6 (sole frame, at the sole centre, ground on foot).
+Outputs: ``{left,right}_foot_pose_command`` 6, ``{left,right}_foot_velocity_command`` 6, ``corrections`` 6
+(roll, pitch of each foot, z offset of each foot).
+State: the corrections (6) and the filtered measured wrenches (12).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from lomanip.config import FootDampingConfig, validate_damping
+from lomanip.dcm_control import low_pass_step
+from lomanip.spatial import rotation_rpy, rpy_from_rotation
+
+FEET = ("left", "right")
+
+
+def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, desired, measured) -> tuple:
+    """One tick of the damping laws. ``corr`` = [roll_L, pitch_L, roll_R, pitch_R, z_L, z_R]; ``desired``,
+    ``measured`` (2, 6) sole-frame wrenches. Returns (new corrections, their rates (6))."""
+    rate = np.zeros(6)
+    for i in range(2):
+        if contact[i]:
+            err = measured[i, :2] - desired[i, :2]  # tau^a - tau^d about the sole x, y axes
+            rate[2 * i : 2 * i + 2] = np.clip(cfg.cop_admittance * err, -cfg.max_angular_velocity,
+                                              cfg.max_angular_velocity)
+    if contact[0] and contact[1]:
+        force_err = (desired[0, 5] - desired[1, 5]) - (measured[0, 5] - measured[1, 5])
+        rel = -cfg.dfz_admittance * force_err - cfg.dfz_damping * (corr[4] - corr[5])
+        mean = -cfg.vdc_frequency * 0.5 * (corr[4] + corr[5])
+        rate[4], rate[5] = mean + 0.5 * rel, mean - 0.5 * rel
+    else:
+        for i in range(2):
+            if contact[i]:
+                rate[4 + i] = -cfg.vdc_frequency * corr[4 + i]
+    new = corr + dt * rate
+    new[:4] = np.clip(new[:4], -cfg.max_angle, cfg.max_angle)
+    new[4:] = np.clip(new[4:], -cfg.max_height_offset, cfg.max_height_offset)
+    for i in range(2):
+        if not contact[i]:
+            new[2 * i : 2 * i + 2] = 0.0
+            new[4 + i] = 0.0
+            rate[2 * i : 2 * i + 2] = 0.0
+            rate[4 + i] = 0.0
+    return new, rate
+
+
+class FootDampingControl(LeafSystem):
+    def __init__(self, cfg: FootDampingConfig, dt: float):
+        super().__init__()
+        validate_damping(cfg)
+        self.cfg, self._dt = cfg, dt
+        self._pose = [self.DeclareVectorInputPort(f"{f}_foot_pose", 6) for f in FEET]
+        self._vel = [self.DeclareVectorInputPort(f"{f}_foot_velocity", 6) for f in FEET]
+        self._contact = self.DeclareVectorInputPort("contact_phase", 2)
+        self._desired = [self.DeclareVectorInputPort(f"{f}_foot_wrench_desired", 6) for f in FEET]
+        self._measured = [self.DeclareVectorInputPort(f"{f}_foot_wrench_measured", 6) for f in FEET]
+        self._corr = self.DeclareDiscreteState(6)
+        self._filt = self.DeclareDiscreteState(12)
+        self._rate = self.DeclareDiscreteState(6)
+        self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+        state = {self.discrete_state_ticket(i) for i in (self._corr, self._rate)}
+        pose_prereq = state | {self._pose[0].ticket(), self._pose[1].ticket()}
+        vel_prereq = state | {self._pose[0].ticket(), self._pose[1].ticket(), self._vel[0].ticket(),
+                              self._vel[1].ticket()}
+        for i, f in enumerate(FEET):
+            self.DeclareVectorOutputPort(f"{f}_foot_pose_command", 6, lambda c, o, i=i: self._calc_pose(c, o, i),
+                                         prerequisites_of_calc=pose_prereq)
+            self.DeclareVectorOutputPort(f"{f}_foot_velocity_command", 6,
+                                         lambda c, o, i=i: self._calc_vel(c, o, i), prerequisites_of_calc=vel_prereq)
+        self.DeclareVectorOutputPort("corrections", 6, self._calc_corr, prerequisites_of_calc=state)
+
+    def _update(self, context, discrete_state):
+        cfg = self.cfg
+        contact = self._contact.Eval(context) > 0.5
+        filt = context.get_discrete_state(self._filt).get_value().reshape(2, 6)
+        measured = np.stack([self._measured[i].Eval(context) for i in range(2)])
+        filt = low_pass_step(filt, measured, self._dt, cfg.wrench_filter_period)
+        desired = np.stack([self._desired[i].Eval(context) for i in range(2)])
+        corr, rate = damping_step(cfg, self._dt, context.get_discrete_state(self._corr).get_value(), contact,
+                                  desired, filt)
+        discrete_state.get_mutable_vector(self._corr).get_mutable_value()[:] = corr
+        discrete_state.get_mutable_vector(self._rate).get_mutable_value()[:] = rate
+        discrete_state.get_mutable_vector(self._filt).get_mutable_value()[:] = filt.ravel()
+
+    def _calc_pose(self, context, output, i):
+        corr = context.get_discrete_state(self._corr).get_value()
+        ref = self._pose[i].Eval(context)
+        v = output.get_mutable_value()
+        v[:3] = ref[:3]
+        v[2] += corr[4 + i]
+        if corr[2 * i] == 0.0 and corr[2 * i + 1] == 0.0:
+            v[3:] = ref[3:]
+        else:  # tilt about the sole's own x, y axes
+            v[3:] = rpy_from_rotation(rotation_rpy(ref[3:]) @ rotation_rpy((corr[2 * i], corr[2 * i + 1], 0.0)))
+
+    def _calc_vel(self, context, output, i):
+        rate = context.get_discrete_state(self._rate).get_value()
+        ref_pose = self._pose[i].Eval(context)
+        v = output.get_mutable_value()
+        v[:] = self._vel[i].Eval(context)
+        v[2] += rate[4 + i]
+        v[3:] += rotation_rpy(ref_pose[3:]) @ np.array([rate[2 * i], rate[2 * i + 1], 0.0])
+
+    def _calc_corr(self, context, output):
+        output.get_mutable_value()[:] = context.get_discrete_state(self._corr).get_value()

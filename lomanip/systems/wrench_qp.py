@@ -1,0 +1,59 @@
+"""WrenchDistributionQP: the net foot wrench of the stabilizer (28) distributed over the feet in contact (Fig. 3).
+
+Memoryless Drake block around ``lomanip.wrench_distribution.WrenchDistributor`` (OSQP, set up once); outputs are
+computed on demand from the current inputs and cached.
+
+Inputs: ``net_wrench`` 6 (moment about the world origin, force), ``left_foot_pose`` / ``right_foot_pose`` 6 (sole frames,
+x y z roll pitch yaw), ``contact_phase`` 2 (left, right: 1 if the foot may carry load).
+Outputs: ``left_foot_wrench`` / ``right_foot_wrench`` 6 (world axes, moment about the sole centre, force),
+``left_foot_wrench_sole`` / ``right_foot_wrench_sole`` 6 (sole frame, at the sole centre), ``left_cop`` /
+``right_cop`` 2 (desired CoP in the sole frame), ``saturated`` 1 (1 when the net wrench was infeasible and the closest
+feasible wrenches were returned).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from lomanip.config import RobotConfig, WrenchQpConfig
+from lomanip.systems.bundle import declare_bundle
+from lomanip.wrench_distribution import WrenchDistributor
+
+FEET = ("left", "right")
+_SIZES = {
+    "left_foot_wrench": 6,
+    "right_foot_wrench": 6,
+    "left_foot_wrench_sole": 6,
+    "right_foot_wrench_sole": 6,
+    "left_cop": 2,
+    "right_cop": 2,
+    "saturated": 1,
+}
+
+
+class WrenchDistributionQP(LeafSystem):
+    def __init__(self, qp: WrenchQpConfig | None = None, robot: RobotConfig | None = None):
+        super().__init__()
+        robot = robot or RobotConfig()
+        self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width)
+        self._net = self.DeclareVectorInputPort("net_wrench", 6)
+        self._poses = [self.DeclareVectorInputPort(f"{f}_foot_pose", 6) for f in FEET]
+        self._contact = self.DeclareVectorInputPort("contact_phase", 2)
+        self._offsets, _ = declare_bundle(self, _SIZES, self._calc_bundle, {self.all_input_ports_ticket()})
+        self._poses_buf = np.zeros((2, 6))
+
+    def _calc_bundle(self, context, output):
+        self._poses_buf[0] = self._poses[0].Eval(context)
+        self._poses_buf[1] = self._poses[1].Eval(context)
+        contact = self._contact.Eval(context) > 0.5
+        sol = self.distributor.solve(self._net.Eval(context), self._poses_buf, contact)
+        v = output.get_mutable_value()
+        o = self._offsets
+        v[o["left_foot_wrench"]] = sol.world[0]
+        v[o["right_foot_wrench"]] = sol.world[1]
+        v[o["left_foot_wrench_sole"]] = sol.local[0]
+        v[o["right_foot_wrench_sole"]] = sol.local[1]
+        v[o["left_cop"]] = sol.cop[0]
+        v[o["right_cop"]] = sol.cop[1]
+        v[o["saturated"]] = float(sol.saturated)

@@ -1,0 +1,104 @@
+"""FootDampingControl: signs, convergence on a compliant-sole model, saturation, swing feet untouched."""
+
+import numpy as np
+import pytest
+
+from lomanip.config import FootDampingConfig
+from lomanip.systems.foot_damping import FootDampingControl
+
+DT = 0.002
+LEFT = np.array([0.0, 0.105, 0.0, 0.0, 0.0, 0.3])
+RIGHT = np.array([0.0, -0.105, 0.0, 0.0, 0.0, 0.0])
+
+
+def make(cfg=None, contact=(1.0, 1.0)):
+    sys = FootDampingControl(cfg or FootDampingConfig(wrench_filter_period=0.0), DT)
+    ctx = sys.CreateDefaultContext()
+    sys.GetInputPort("left_foot_pose").FixValue(ctx, LEFT)
+    sys.GetInputPort("right_foot_pose").FixValue(ctx, RIGHT)
+    for f in ("left", "right"):
+        sys.GetInputPort(f"{f}_foot_velocity").FixValue(ctx, np.zeros(6))
+    sys.GetInputPort("contact_phase").FixValue(ctx, list(contact))
+    return sys, ctx
+
+
+def wrench(cop_x=0.0, cop_y=0.0, fz=300.0):
+    """Sole-frame wrench [tau, f] of a vertical force fz at the CoP (cop_x, cop_y)."""
+    return np.array([cop_y * fz, -cop_x * fz, 0.0, 0.0, 0.0, fz])
+
+
+def step(sys, ctx, desired, measured):
+    for i, f in enumerate(("left", "right")):
+        sys.GetInputPort(f"{f}_foot_wrench_desired").FixValue(ctx, desired[i])
+        sys.GetInputPort(f"{f}_foot_wrench_measured").FixValue(ctx, measured[i])
+    ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx))
+    return sys.GetOutputPort("corrections").Eval(ctx).copy()
+
+
+def test_cop_ahead_tilts_the_toe_up_and_left_lifts_the_left_edge():
+    sys, ctx = make()
+    corr = step(sys, ctx, [wrench(0.0), wrench()], [wrench(0.03), wrench()])  # measured CoP 3 cm ahead
+    assert corr[1] < 0.0  # pitch about the sole y axis negative: toe up, unloads the toe
+    sys, ctx = make()
+    corr = step(sys, ctx, [wrench(), wrench()], [wrench(0.0, 0.02), wrench()])  # measured CoP 2 cm to the left
+    assert corr[0] > 0.0  # roll about the sole x axis positive: the +y edge goes up
+    # the tilt is about the sole's own axes: commanded orientation = R_ref * R(roll, pitch)
+    pose = sys.GetOutputPort("left_foot_pose_command").Eval(ctx)
+    assert pose[5] == pytest.approx(LEFT[5], abs=1e-6) and pose[3] == pytest.approx(corr[0], rel=1e-6)
+
+
+def test_cop_converges_to_the_desired_one_on_a_compliant_sole():
+    """Ground model: tilting the foot by theta changes the sole torque by -K theta (tau^a = tau_0 - K theta).
+    The damping drives the measured CoP to the desired one."""
+    sys, ctx = make()
+    fz, K = 300.0, 800.0  # N, N m / rad
+    desired = [wrench(0.01, -0.005, fz), wrench(0.0, 0.0, fz)]
+    tau0 = wrench(0.04, 0.01, fz)[:2]  # CoP 3 cm ahead and 1.5 cm left of the desired at zero tilt
+    for _ in range(3000):  # 6 s
+        corr = sys.GetOutputPort("corrections").Eval(ctx)
+        tau = tau0 - K * corr[:2]
+        meas = np.array([tau[0], tau[1], 0.0, 0.0, 0.0, fz])
+        step(sys, ctx, desired, [meas, wrench(0.0, 0.0, fz)])
+    cop = np.array([-tau[1] / fz, tau[0] / fz])
+    np.testing.assert_allclose(cop, [0.01, -0.005], atol=1e-4)
+
+
+def test_corrections_stay_bounded_under_a_persistent_error():
+    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.3)
+    sys, ctx = make(cfg)
+    prev = np.zeros(6)
+    for k in range(1000):  # 2 s of a 5 cm CoP error that the feet never reduce
+        corr = step(sys, ctx, [wrench(), wrench()], [wrench(0.05, 0.05), wrench(-0.05)])
+        assert np.all(np.abs(corr[:4] - prev[:4]) <= 0.3 * DT + 1e-12)  # rate saturated
+        prev = corr
+    np.testing.assert_allclose(np.abs(corr[[0, 1, 3]]), [0.1, 0.1, 0.1])  # angle saturated (right: pitch only)
+    assert np.all(np.isfinite(corr))
+
+
+def test_force_difference_control_lowers_the_under_loaded_foot_and_converges():
+    sys, ctx = make()
+    Kz = 2e5  # N/m vertical sole stiffness
+    desired = [wrench(fz=350.0), wrench(fz=262.0)]
+    f0 = np.array([300.0, 312.0])  # left under-loaded
+    corr = step(sys, ctx, desired, [wrench(fz=f0[0]), wrench(fz=f0[1])])
+    assert corr[4] < 0.0 < corr[5]  # left foot down, right foot up
+    for _ in range(5000):  # 10 s
+        corr = sys.GetOutputPort("corrections").Eval(ctx)
+        f = f0 - Kz * corr[4:] + Kz * corr[4:].mean()  # lowering a foot loads it; the total stays m g
+        step(sys, ctx, desired, [wrench(fz=f[0]), wrench(fz=f[1])])
+    assert (f[0] - f[1]) == pytest.approx(350.0 - 262.0, abs=1.0)
+    assert abs(corr[4] + corr[5]) < 1e-4  # vertical drift compensation keeps the mean offset at zero
+
+
+def test_swing_foot_follows_its_reference_untouched():
+    sys, ctx = make(contact=(1.0, 0.0))
+    swing_ref = np.array([0.1, -0.105, 0.05, 0.0, 0.0, 0.1])
+    sys.GetInputPort("right_foot_pose").FixValue(ctx, swing_ref)
+    sys.GetInputPort("right_foot_velocity").FixValue(ctx, [0.3, 0, 0.1, 0, 0, 0.2])
+    for _ in range(50):
+        step(sys, ctx, [wrench(fz=600), np.zeros(6)], [wrench(0.03, 0.01, 600), wrench(0.05, 0.05, 50)])
+    np.testing.assert_array_equal(sys.GetOutputPort("right_foot_pose_command").Eval(ctx), swing_ref)
+    np.testing.assert_array_equal(sys.GetOutputPort("right_foot_velocity_command").Eval(ctx), [0.3, 0, 0.1, 0, 0, 0.2])
+    corr = sys.GetOutputPort("corrections").Eval(ctx)
+    assert corr[2] == corr[3] == corr[5] == 0.0
+    assert corr[1] < 0.0  # the support foot is still damped

@@ -1,4 +1,4 @@
-"""Command line: ``lomanip plan|list ...``."""
+"""Command line: ``lomanip plan|run|list ...``."""
 
 from __future__ import annotations
 
@@ -38,6 +38,19 @@ def cmd_plan(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    """Simulate a scenario's closed loop and write log.npz, config.yaml and metrics.json."""
+    from lomanip.runner import run_scenario
+
+    cfg = _load(args.scenario, args.set, args.duration)
+    out = Path(args.out or f"runs/{Path(args.scenario).stem}")
+    _, metrics = run_scenario(cfg, out, progress=not args.quiet)
+    status = f"FELL at {metrics['fall_time']:.2f} s ({metrics['fall_reason']})" if metrics["fell"] else "no fall"
+    print(f"{Path(args.scenario).stem}: {status}; dcm_error_rms {metrics['dcm_error_rms']:.4f} m, max tilt "
+          f"{metrics['max_base_tilt_deg']:.2f} deg, real-time factor {metrics['realtime_factor']:.2f}; wrote {out}")
+    return 0
+
+
 def cmd_list(args) -> int:
     for path in sorted(cfgmod.DIAGRAMS_DIR.glob("*.yaml")):
         try:
@@ -58,6 +71,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config field")
     p.add_argument("--duration", type=float, help="override the duration [s]")
     p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("run", help="simulate a scenario's closed loop; writes log.npz, config.yaml, metrics.json")
+    p.add_argument("scenario", help="scenario name in diagrams/ or a YAML path")
+    p.add_argument("--out", help="output directory (default runs/NAME)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config field")
+    p.add_argument("--duration", type=float, help="override the duration [s]")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
     p.set_defaults(func=cmd_list)

@@ -10,7 +10,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 
@@ -62,8 +62,8 @@ class HandConfig:
     ``disturbance`` is applied in simulation on top of it and is unknown to the controller."""
 
     contact: bool = True
-    position: list[float] = field(default_factory=_zeros3)
-    rpy_deg: list[float] = field(default_factory=_zeros3)
+    position: Optional[list[float]] = None  # world; None: the gripper's place in the nominal posture
+    rpy_deg: Optional[list[float]] = None
     reference: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)
     disturbance: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)
 
@@ -109,8 +109,8 @@ class PlanConfig:
     com_height: float = 0.825
     midpoint: list[float] = field(default_factory=_zeros3)  # initial feet midpoint x, y, yaw_deg
     footsteps: FootstepsConfig = field(default_factory=FootstepsConfig)
-    left_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False, position=[0.30, 0.25, 0.85]))
-    right_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False, position=[0.30, -0.25, 0.85]))
+    left_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False))
+    right_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False))
 
 
 # ---------------------------------------------------------------------------------------------------- controller
@@ -165,7 +165,7 @@ class FootDampingConfig:
     relative vertical velocity = ``dfz_admittance`` x force-difference error - ``dfz_damping`` x height difference;
     ``vdc_frequency`` pulls the mean height offset back to 0."""
 
-    cop_admittance: float = 0.01  # rad / (N m s)
+    cop_admittance: float = 0.005  # rad / (N m s)
     max_angular_velocity: float = 0.3  # rad/s
     max_angle: float = 0.2  # rad
     dfz_admittance: float = 1e-4  # m / (N s)
@@ -173,12 +173,61 @@ class FootDampingConfig:
     vdc_frequency: float = 1.0  # 1/s
     max_height_offset: float = 0.04  # m
     wrench_filter_period: float = 0.01  # s, low-pass of the measured foot wrenches
+    angle_leak_period: float = 0.3  # s: the ankle corrections relax to 0 with this time constant (0: they do not)
+
+
+@dataclass
+class IkConfig:
+    """Whole-body differential IK (diff_ik.py): task weights, gains [1/s], limits. ``com_mode``: 'track' (the CoM task
+    follows the ST's c'^d, dc'^d; the DCM feedback acts through the command ZMP and foot damping, as mc_rtc) or
+    'integrate' (it follows the ST's ddc^c integrated on the control robot; measured: falls stepping in place)."""
+
+    com_mode: str = "track"
+    weight_com: float = 1000.0
+    weight_foot: float = 10000.0
+    weight_hand: float = 1000.0
+    weight_base: float = 300.0
+    weight_torso: float = 300.0
+    weight_posture: float = 10.0
+    regularization: float = 1e-6
+    gain_com: float = 100.0
+    gain_foot: float = 200.0
+    gain_hand: float = 100.0
+    gain_orientation: float = 100.0
+    gain_posture: float = 5.0
+    joint_limit_margin_deg: float = 1.0
+    velocity_limit_scale: float = 1.0
+    anchor_period: float = 0.1  # s; 0: the control robot is never re-anchored to the measured stance feet
+
+
+@dataclass
+class BodyLoadConfig:
+    """An external wrench on a robot body (world frame, at ``point`` in the body frame), e.g. a push on the pelvis."""
+
+    body: str = "PELVIS_S"
+    point: list[float] = field(default_factory=_zeros3)
+    profile: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)
+
+
+@dataclass
+class SimConfig:
+    """The simulated world: discrete MultibodyPlant, contact, fall detection."""
+
+    time_step: float = 0.001
+    contact: str = "point"  # robot soles: 'point' (spheres) or 'hydroelastic' (compliant boxes)
+    discrete_contact_approximation: str = "sap"
+    floor_friction: float = 1.0
+    foot_friction: float = 1.0
+    fall_tilt_deg: float = 30.0
+    fall_height: float = 0.5
+    loads: list[BodyLoadConfig] = field(default_factory=list)
 
 
 @dataclass
 class RobotConfig:
     """Robot parameters the controller needs. ``mass`` 0 means: from the model."""
 
+    model: str = "jvrc1"  # models/<model>.yaml
     mass: float = 0.0
     sole_half_length: float = 0.10  # CoP region of each sole, about the sole frame (mc_rtc's JVRC-1 values)
     sole_half_width: float = 0.04
@@ -194,6 +243,39 @@ class ScenarioConfig:
     st: StConfig = field(default_factory=StConfig)
     qp: WrenchQpConfig = field(default_factory=WrenchQpConfig)
     damping: FootDampingConfig = field(default_factory=FootDampingConfig)
+    ik: IkConfig = field(default_factory=IkConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+
+# ---------------------------------------------------------------------------------------------------- robot model overlay
+@dataclass
+class FootModel:
+    body: str = ""
+    sole_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
+class HandModel:
+    body: str = ""
+    gripper_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    gripper_rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
+class RobotModel:
+    """models/jvrc1.yaml."""
+
+    description: str = ""
+    weld_fingers: bool = True
+    floating_base: str = "PELVIS_S"
+    torso: str = "WAIST_R_S"
+    feet: dict[str, FootModel] = field(default_factory=dict)
+    sole_contact_points: list[list[float]] = field(default_factory=list)
+    sole_sphere_radius: float = 0.01
+    sole_box_size: list[float] = field(default_factory=lambda: [0.252, 0.1, 0.02])
+    hands: dict[str, HandModel] = field(default_factory=dict)
+    pd_gains: dict[str, list[float]] = field(default_factory=dict)
+    nominal_posture_deg: dict[str, float] = field(default_factory=dict)
 
 
 # ---------------------------------------------------------------------------------------------------- validation
@@ -268,8 +350,10 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     )
     for hand in ("left_hand", "right_hand"):
         h: HandConfig = getattr(p, hand)
-        _vec(f"plan.{hand}.position", h.position)
-        _vec(f"plan.{hand}.rpy_deg", h.rpy_deg)
+        if h.position is not None:
+            _vec(f"plan.{hand}.position", h.position)
+        if h.rpy_deg is not None:
+            _vec(f"plan.{hand}.rpy_deg", h.rpy_deg)
         _validate_profile(f"plan.{hand}.reference", h.reference)
         _validate_profile(f"plan.{hand}.disturbance", h.disturbance)
     pg = cfg.pg
@@ -282,7 +366,32 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     validate_st(cfg.st)
     validate_qp(cfg.qp)
     validate_damping(cfg.damping)
+    validate_ik(cfg.ik)
+    s = cfg.sim
+    _require(0.0 < s.time_step <= cfg.pg.dt, "sim.time_step", f"must be in (0, pg.dt = {cfg.pg.dt}] s", s.time_step)
+    ratio = cfg.pg.dt / s.time_step
+    _require(abs(ratio - round(ratio)) < 1e-9, "sim.time_step", "must divide pg.dt", s.time_step)
+    _require(s.contact in ("point", "hydroelastic"), "sim.contact", "must be 'point' or 'hydroelastic'", s.contact)
+    approx = ("sap", "similar", "lagged")
+    _require(s.discrete_contact_approximation in approx, "sim.discrete_contact_approximation",
+             f"must be one of {approx} (PD actuators need one of them)", s.discrete_contact_approximation)
+    for name in ("floor_friction", "foot_friction", "fall_tilt_deg", "fall_height"):
+        _require(getattr(s, name) > 0.0, f"sim.{name}", "must be > 0", getattr(s, name))
+    for i, load in enumerate(s.loads):
+        _vec(f"sim.loads[{i}].point", load.point)
+        _validate_profile(f"sim.loads[{i}].profile", load.profile)
     return cfg
+
+
+def validate_ik(k: IkConfig, prefix: str = "ik") -> None:
+    _require(k.com_mode in ("integrate", "track"), f"{prefix}.com_mode", "must be 'integrate' or 'track'", k.com_mode)
+    for name in ("weight_com", "weight_foot", "weight_hand", "weight_base", "weight_torso", "weight_posture",
+                 "regularization", "gain_com", "gain_foot", "gain_hand", "gain_orientation", "gain_posture",
+                 "joint_limit_margin_deg", "anchor_period"):
+        v = getattr(k, name)
+        _require(v >= 0.0 and math.isfinite(v), f"{prefix}.{name}", "must be finite and >= 0", v)
+    _require(0.0 < k.velocity_limit_scale <= 1.0, f"{prefix}.velocity_limit_scale", "must be in (0, 1]",
+             k.velocity_limit_scale)
 
 
 def validate_qp(q: WrenchQpConfig, prefix: str = "qp") -> None:
@@ -295,7 +404,7 @@ def validate_qp(q: WrenchQpConfig, prefix: str = "qp") -> None:
 
 def validate_damping(d: FootDampingConfig, prefix: str = "damping") -> None:
     for name in ("cop_admittance", "max_angular_velocity", "max_angle", "dfz_admittance", "dfz_damping",
-                 "vdc_frequency", "max_height_offset", "wrench_filter_period"):
+                 "vdc_frequency", "max_height_offset", "wrench_filter_period", "angle_leak_period"):
         v = getattr(d, name)
         _require(v >= 0.0 and math.isfinite(v), f"{prefix}.{name}", "must be finite and >= 0", v)
     _require(d.cop_admittance <= 0.1, f"{prefix}.cop_admittance", "must be in [0, 0.1] rad/(N m s)", d.cop_admittance)

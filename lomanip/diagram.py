@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from lomanip import config as cfgmod
 from lomanip.logs import Log, versions
@@ -18,6 +18,8 @@ from lomanip.plan import ReferencePlan
 from lomanip.preview import preview_gains
 from lomanip.robot import model_mass
 from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
+from lomanip.systems.loads import WrenchLoads
+from lomanip.systems.logger import TickLogger
 from lomanip.systems.reference import ReferenceGenerator
 
 
@@ -43,7 +45,7 @@ def connect_reference_to_pg(builder: DiagramBuilder, ref: ReferenceGenerator, pg
 class Planner:
     diagram: Diagram
     plan: ReferencePlan
-    loggers: dict[str, VectorLogSink]
+    logger: TickLogger
 
 
 PLANNER_CHANNELS = {
@@ -69,25 +71,27 @@ def build_planner(cfg: cfgmod.ScenarioConfig) -> Planner:
     ref = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
     pg = make_pg(builder, cfg, plan)
     connect_reference_to_pg(builder, ref, pg)
-    loggers = {}
-    for sys_name, ports in PLANNER_CHANNELS.items():
-        system = ref if sys_name == "ref" else pg
+    logger = add_tick_logger(builder, {"ref": ref, "pg": pg}, PLANNER_CHANNELS, cfg.pg.dt)
+    return Planner(builder.Build(), plan, logger)
+
+
+def add_tick_logger(builder: DiagramBuilder, systems: dict, channels: dict, period: float) -> TickLogger:
+    """One TickLogger recording ``channels`` (system key -> port names) of ``systems`` at the controller period."""
+    sizes, sources = {}, {}
+    for key, ports in channels.items():
         for port in ports:
-            loggers[f"{sys_name}.{port}"] = LogVectorOutput(system.GetOutputPort(port), builder, publish_period=cfg.pg.dt)
-    return Planner(builder.Build(), plan, loggers)
+            out = systems[key].GetOutputPort(port)
+            sizes[f"{key}.{port}"] = out.size()
+            sources[f"{key}.{port}"] = out
+    logger = builder.AddNamedSystem("logger", TickLogger(sizes, period))
+    for name, out in sources.items():
+        builder.Connect(out, logger.GetInputPort(name))
+    return logger
 
 
-def collect_log(diagram: Diagram, context, loggers: dict[str, VectorLogSink], meta: dict) -> Log:
-    """Channels of every logger, trimmed to a common length."""
-    data = {}
-    time = None
-    for name, lg in loggers.items():
-        log = lg.FindLog(context)
-        if time is None or log.sample_times().size < time.size:
-            time = log.sample_times().copy()
-        data[name] = log.data().T.copy()
-    n = time.size
-    return Log(time=time, channels={k: v[:n] for k, v in data.items()}, meta=meta)
+def collect_log(logger: TickLogger, meta: dict) -> Log:
+    time, channels = logger.data()
+    return Log(time=time, channels=channels, meta=meta)
 
 
 def run_meta(cfg: cfgmod.ScenarioConfig, kind: str) -> dict:
@@ -106,9 +110,9 @@ def simulate_planner(cfg: cfgmod.ScenarioConfig, duration: float | None = None) 
     planner = build_planner(cfg)
     sim = Simulator(planner.diagram)
     sim.Initialize()
-    sim.AdvanceTo(cfg.duration if duration is None else duration)
-    meta = run_meta(cfg, "planner")
-    return collect_log(planner.diagram, sim.get_context(), planner.loggers, meta)
+    # the logger samples at the tick's update, which runs when time moves past the tick: step half a tick more
+    sim.AdvanceTo((cfg.duration if duration is None else duration) + 0.5 * cfg.pg.dt)
+    return collect_log(planner.logger, run_meta(cfg, "planner"))
 
 
 @dataclass
@@ -118,13 +122,13 @@ class ReducedLoop:
     diagram: Diagram
     plant: object
     stabilizer: object
-    loggers: dict[str, VectorLogSink]
+    logger: TickLogger
 
     def simulate(self, duration: float) -> Log:
         sim = Simulator(self.diagram)
         sim.Initialize()
         sim.AdvanceTo(duration)
-        return collect_log(self.diagram, sim.get_context(), self.loggers, {"kind": "reduced"})
+        return collect_log(self.logger, {"kind": "reduced"})
 
 
 def build_reduced_loop(
@@ -173,10 +177,215 @@ def build_reduced_loop(
     b.Connect(hands.get_output_port(), st_sys.GetInputPort("hand_wrenches"))
     b.Connect(hands.get_output_port(), plant.GetInputPort("hand_wrenches"))
     b.Connect(st_sys.GetOutputPort("zmp_command"), plant.GetInputPort("zmp_command"))
-    loggers = {}
-    for name in ("com", "com_vel", "zmp", "dcm"):
-        loggers[f"plant.{name}"] = LogVectorOutput(plant.GetOutputPort(name), b, publish_period=dt)
-    for name in ("zmp_command", "dcm_error", "com_target", "dcm_target", "gamma_error", "gamma_error_low",
-                 "gamma_error_high", "gamma_error_high_rate", "net_wrench", "com_acc_command"):
-        loggers[f"st.{name}"] = LogVectorOutput(st_sys.GetOutputPort(name), b, publish_period=dt)
-    return ReducedLoop(b.Build(), plant, st_sys, loggers)
+    channels = {
+        "plant": ("com", "com_vel", "zmp", "dcm"),
+        "st": ("zmp_command", "dcm_error", "com_target", "dcm_target", "gamma_error", "gamma_error_low",
+               "gamma_error_high", "gamma_error_high_rate", "net_wrench", "com_acc_command"),
+    }
+    logger = add_tick_logger(b, {"plant": plant, "st": st_sys}, channels, dt)
+    return ReducedLoop(b.Build(), plant, st_sys, logger)
+
+
+# ==================================================================================================== closed loop
+def hand_defaults(robot, midpoint_deg) -> dict:
+    """The grippers' world poses (xyz rpy) in the nominal posture with the feet midpoint at ``midpoint_deg``."""
+    import math
+
+    from lomanip.robot import HANDS, nominal_configuration
+    from lomanip.spatial import rpy_from_rotation
+
+    q = nominal_configuration(robot, (midpoint_deg[0], midpoint_deg[1], math.radians(midpoint_deg[2])))
+    ctx = robot.plant.CreateDefaultContext()
+    robot.plant.SetPositions(ctx, robot.instance, q)
+    out = {}
+    for h in HANDS:
+        X = robot.gripper_frames[h].CalcPoseInWorld(ctx)
+        out[h] = np.concatenate([X.translation(), rpy_from_rotation(X.rotation().matrix())])
+    return out
+
+
+@dataclass
+class ClosedLoop:
+    """The whole of Fig. 1 around the simulated JVRC-1."""
+
+    cfg: cfgmod.ScenarioConfig
+    diagram: Diagram
+    plant: object
+    robot: object  # Jvrc in the simulation plant
+    control_robot: object  # Jvrc in the controller's kinematic model
+    plan: ReferencePlan
+    systems: dict
+    logger: TickLogger
+
+    def simulate(self, duration: float | None = None, progress: bool = False) -> tuple[Log, dict]:
+        """Run until ``duration`` (default: the scenario's) or a fall (base tilt > sim.fall_tilt_deg or pelvis below
+        sim.fall_height). Returns the log and {"fell", "fall_time", "fall_reason", "sim_time", "wall_time"}."""
+        import math
+        import time as _time
+
+        from pydrake.systems.framework import EventStatus
+
+        cfg = self.cfg
+        duration = cfg.duration if duration is None else duration
+        sim = Simulator(self.diagram)
+        root = sim.get_mutable_context()
+        plant_ctx = self.plant.GetMyContextFromRoot(root)
+        base = self.robot.base_body
+        cos_tilt = math.cos(math.radians(cfg.sim.fall_tilt_deg))
+        fall = {"fell": False, "fall_time": None, "fall_reason": ""}
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=int(round(duration * 10)), unit="0.1 s", desc=cfg.description[:40] or "simulating")
+        last = [0]
+
+        def monitor(context):
+            X = self.plant.EvalBodyPoseInWorld(plant_ctx, base)
+            t = context.get_time()
+            if bar is not None and int(t * 10) > last[0]:
+                bar.update(min(int(t * 10), bar.total) - last[0])
+                last[0] = min(int(t * 10), bar.total)
+            z_axis_z = X.rotation().matrix()[2, 2]
+            if z_axis_z < cos_tilt or X.translation()[2] < cfg.sim.fall_height:
+                fall.update(fell=True, fall_time=t,
+                            fall_reason="base tilt" if z_axis_z < cos_tilt else "pelvis height")
+                return EventStatus.ReachedTermination(None, "fall")
+            return EventStatus.DidNothing()
+
+        sim.set_monitor(monitor)
+        sim.Initialize()
+        t0 = _time.perf_counter()
+        sim.AdvanceTo(duration + 0.5 * cfg.pg.dt)
+        wall = _time.perf_counter() - t0
+        if bar is not None:
+            bar.close()
+        info = dict(fall, sim_time=min(root.get_time(), duration), wall_time=wall)
+        return collect_log(self.logger, run_meta(cfg, "closed_loop")), info
+
+
+CLOSED_LOOP_CHANNELS = {
+    "ref": PLANNER_CHANNELS["ref"] + ("left_hand_pose", "right_hand_pose"),
+    "pg": PLANNER_CHANNELS["pg"],
+    "st": ("zmp_command", "dcm_error", "dcm_target", "com_target", "com_acc_command", "net_wrench", "gamma_measured",
+           "kappa_measured", "gamma_error", "gamma_error_low", "gamma_error_high"),
+    "qp": ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop", "saturated"),
+    "est": ("com", "com_vel", "dcm", "zmp", "left_cop", "right_cop", "foot_forces", "hand_wrenches", "gamma",
+            "kappa", "base_pose", "left_sole_pose", "right_sole_pose", "left_foot_wrench_sole",
+            "right_foot_wrench_sole"),
+    "damping": ("corrections",),
+    "ik": ("com_command", "task_errors", "anchor_offset"),
+}
+
+
+def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None) -> ClosedLoop:
+    """Plant (JVRC-1 on a floor) + every block of Fig. 1, wired as DESIGN.md says; loggers at the controller period."""
+    import math
+
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from lomanip.dynamics import omega as lipm_omega
+    from lomanip.robot import FEET, HANDS, add_floor, add_jvrc, control_robot, load_robot_model, nominal_configuration
+    from lomanip.systems.diff_ik import DifferentialIK
+    from lomanip.systems.estimator import StateEstimator
+    from lomanip.systems.foot_damping import FootDampingControl
+    from lomanip.systems.sensors import ForceTorqueSensor
+    from lomanip.systems.stabilizer import DcmStabilizer
+    from lomanip.systems.wrench_qp import WrenchDistributionQP
+
+    dt = cfg.pg.dt
+    model = load_robot_model(str(cfgmod.MODELS_DIR / f"{cfg.robot.model}.yaml"))
+    builder = DiagramBuilder()
+    plant_cfg = MultibodyPlantConfig(
+        time_step=cfg.sim.time_step,
+        discrete_contact_approximation=cfg.sim.discrete_contact_approximation,
+        contact_model="point" if cfg.sim.contact == "point" else "hydroelastic_with_fallback",
+    )
+    plant, scene_graph = AddMultibodyPlant(plant_cfg, builder)
+    robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction)
+    add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
+    plant.Finalize()
+
+    ctrl = control_robot(model)
+    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
+    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint))
+    w = lipm_omega(cfg.plan.com_height)
+    mid = (cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2]))
+    q0 = nominal_configuration(ctrl, mid)
+    plant.SetDefaultPositions(robot.instance, q0)
+
+    S = {}
+    S["ref"] = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
+    S["pg"] = make_pg(builder, cfg, plan)
+    connect_reference_to_pg(builder, S["ref"], S["pg"])
+    S["ft"] = builder.AddNamedSystem(
+        "ft_sensors",
+        ForceTorqueSensor(plant, {f"{s}_foot": robot.sensor_joints[f"{s}_foot"] for s in FEET}
+                          | {f"{s}_hand": robot.sensor_joints[f"{s}_hand"] for s in HANDS}),
+    )
+    builder.Connect(plant.get_reaction_forces_output_port(), S["ft"].get_input_port())
+    S["est"] = builder.AddNamedSystem("estimator", StateEstimator(ctrl, w))
+    builder.Connect(plant.get_state_output_port(robot.instance), S["est"].GetInputPort("robot_state"))
+    for s in FEET:
+        builder.Connect(S["ft"].GetOutputPort(f"{s}_foot"), S["est"].GetInputPort(f"{s}_foot_ft"))
+    for s in HANDS:
+        builder.Connect(S["ft"].GetOutputPort(f"{s}_hand"), S["est"].GetInputPort(f"{s}_hand_ft"))
+    S["st"] = builder.AddNamedSystem("stabilizer", DcmStabilizer(cfg.st, dt, mass, w))
+    for st_port, pg_port in (("com_desired", "com"), ("com_vel_desired", "com_vel"), ("com_acc_desired", "com_acc"),
+                             ("zmp_desired", "zmp"), ("kappa_desired", "kappa"), ("gamma_desired", "gamma")):
+        builder.Connect(S["pg"].GetOutputPort(pg_port), S["st"].GetInputPort(st_port))
+    for name in ("com", "com_vel", "zmp", "hand_wrenches"):
+        builder.Connect(S["est"].GetOutputPort(name), S["st"].GetInputPort(name))
+    S["qp"] = builder.AddNamedSystem("wrench_qp", WrenchDistributionQP(cfg.qp, cfg.robot))
+    builder.Connect(S["st"].GetOutputPort("net_wrench"), S["qp"].GetInputPort("net_wrench"))
+    builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["qp"].GetInputPort("contact_phase"))
+    S["damping"] = builder.AddNamedSystem("foot_damping", FootDampingControl(cfg.damping, dt))
+    builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["damping"].GetInputPort("contact_phase"))
+    for s in FEET:
+        builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_pose"), S["qp"].GetInputPort(f"{s}_foot_pose"))
+        builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_pose"), S["damping"].GetInputPort(f"{s}_foot_pose"))
+        builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_velocity"), S["damping"].GetInputPort(f"{s}_foot_velocity"))
+        builder.Connect(S["qp"].GetOutputPort(f"{s}_foot_wrench_sole"),
+                        S["damping"].GetInputPort(f"{s}_foot_wrench_desired"))
+        builder.Connect(S["est"].GetOutputPort(f"{s}_foot_wrench_sole"),
+                        S["damping"].GetInputPort(f"{s}_foot_wrench_measured"))
+    S["ik"] = builder.AddNamedSystem(
+        "diff_ik", DifferentialIK(ctrl, cfg.ik, dt, q0, ctrl.q_nominal, np.array([*plan.ext_zmp[0], plan.com_height]))
+    )
+    for name in ("com_target", "com_vel_target", "com_acc_command"):
+        builder.Connect(S["st"].GetOutputPort(name), S["ik"].GetInputPort(name))
+    for s in FEET:
+        builder.Connect(S["damping"].GetOutputPort(f"{s}_foot_pose_command"), S["ik"].GetInputPort(f"{s}_foot_pose"))
+        builder.Connect(S["damping"].GetOutputPort(f"{s}_foot_velocity_command"),
+                        S["ik"].GetInputPort(f"{s}_foot_velocity"))
+    for s in HANDS:
+        builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["ik"].GetInputPort(f"{s}_hand_pose"))
+    for s in FEET:
+        builder.Connect(S["est"].GetOutputPort(f"{s}_sole_pose"), S["ik"].GetInputPort(f"{s}_sole_measured"))
+    builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["ik"].GetInputPort("contact_phase"))
+    hands_active = [float(getattr(cfg.plan, f"{h}_hand").contact) for h in HANDS]
+    S["hands_active"] = builder.AddNamedSystem("hands_active", ConstantVectorSource(hands_active))
+    builder.Connect(S["hands_active"].get_output_port(), S["ik"].GetInputPort("hands_active"))
+    builder.Connect(S["ik"].GetOutputPort("desired_state"), plant.get_desired_state_input_port(robot.instance))
+
+    loads = body_loads(cfg, plant, robot)
+    if loads:
+        S["loads"] = builder.AddNamedSystem("loads", WrenchLoads(loads, cfg.sim.time_step, cfg.duration + 1.0))
+        builder.Connect(S["loads"].get_output_port(), plant.get_applied_spatial_force_input_port())
+    logger = add_tick_logger(builder, S, channels or CLOSED_LOOP_CHANNELS, dt)
+    diagram = builder.Build()
+    return ClosedLoop(cfg, diagram, plant, robot, ctrl, plan, S, logger)
+
+
+def body_loads(cfg: cfgmod.ScenarioConfig, plant, robot) -> list:
+    """(body, point, profile) of every external load the scenario applies to the robot."""
+    from lomanip.plan import wrench_profile
+
+    out = []
+    for i, load in enumerate(cfg.sim.loads):
+        if not plant.HasBodyNamed(load.body, robot.instance):
+            raise cfgmod.ConfigError(f"sim.loads[{i}].body: no body {load.body!r} in the robot")
+        out.append((plant.GetBodyByName(load.body, robot.instance), np.asarray(load.point, float),
+                    wrench_profile(load.profile)))
+    return out

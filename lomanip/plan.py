@@ -117,7 +117,11 @@ class ReferencePlan:
         return min(max(k, 0), self.num_samples - 1 - self.horizon_steps)
 
     @classmethod
-    def from_config(cls, cfg: ScenarioConfig, mass: float, extra_time: float = 1.0) -> "ReferencePlan":
+    def from_config(
+        cls, cfg: ScenarioConfig, mass: float, hand_defaults: dict | None = None, extra_time: float = 1.0
+    ) -> "ReferencePlan":
+        """``hand_defaults``: hand -> pose (6) used where a hand's position / rpy is not given (the robot's nominal
+        gripper poses); without it such a hand must not be in contact."""
         dt = cfg.pg.dt
         n_h = int(round(cfg.pg.horizon / dt))
         n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1
@@ -125,7 +129,9 @@ class ReferencePlan:
         steps = footstep_plan(cfg)
         zmp = steps.sample_zmp(times)
         feet = steps.sample_feet(times)
-        hands = {h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times) for h in HANDS}
+        hands = {
+            h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times, (hand_defaults or {}).get(h), h) for h in HANDS
+        }
         positions = np.stack([hands[h]["pose"][:, :3] for h in HANDS], axis=1)
         contact = np.stack([hands[h]["contact"] for h in HANDS], axis=1)[..., None]
         forces = np.stack([hands[h]["force"] for h in HANDS], axis=1) * contact
@@ -163,11 +169,14 @@ class ReferencePlan:
         return out
 
 
-def hand_trajectory(h: HandConfig, times: np.ndarray) -> dict:
+def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: str = "") -> dict:
     n = times.size
     pose = np.zeros((n, 6))
-    pose[:, :3] = h.position
-    pose[:, 3:] = np.radians(h.rpy_deg)
+    if default_pose is None and h.contact and h.position is None:
+        raise ValueError(f"plan.{name}_hand: a hand in contact needs a position (no robot to take it from)")
+    default = np.zeros(6) if default_pose is None else np.asarray(default_pose, float)
+    pose[:, :3] = default[:3] if h.position is None else h.position
+    pose[:, 3:] = default[3:] if h.rpy_deg is None else np.radians(h.rpy_deg)
     force, moment = wrench_profile(h.reference).evaluate(times)
     return {"pose": pose, "force": force, "moment": moment, "contact": np.full(n, bool(h.contact))}
 

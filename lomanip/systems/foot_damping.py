@@ -36,8 +36,10 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
     for i in range(2):
         if contact[i]:
             err = measured[i, :2] - desired[i, :2]  # tau^a - tau^d about the sole x, y axes
-            rate[2 * i : 2 * i + 2] = np.clip(cfg.cop_admittance * err, -cfg.max_angular_velocity,
-                                              cfg.max_angular_velocity)
+            w = cfg.cop_admittance * err
+            if cfg.angle_leak_period > 0.0:
+                w -= corr[2 * i : 2 * i + 2] / cfg.angle_leak_period
+            rate[2 * i : 2 * i + 2] = np.clip(w, -cfg.max_angular_velocity, cfg.max_angular_velocity)
     if contact[0] and contact[1]:
         force_err = (desired[0, 5] - desired[1, 5]) - (measured[0, 5] - measured[1, 5])
         rel = -cfg.dfz_admittance * force_err - cfg.dfz_damping * (corr[4] - corr[5])

@@ -1,0 +1,52 @@
+"""Run a closed-loop scenario and write its results: ``log.npz``, ``config.yaml`` (the resolved config) and
+``metrics.json``. A fall ends the run early; it is reported with its time and the log is still written."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from lomanip import config as cfgmod
+from lomanip.diagram import ClosedLoop, build_closed_loop
+from lomanip.logs import Log
+from lomanip.metrics import closed_loop_metrics
+from lomanip.robot import nominal_configuration
+
+
+def metric_inputs(loop: ClosedLoop) -> dict:
+    """What metrics need besides the log: the nominal base offset from the feet midpoint, the soles' contact points
+    and the plan's final feet midpoint."""
+    robot = loop.control_robot
+    q = nominal_configuration(robot, (0.0, 0.0, 0.0))
+    steps = loop.plan.footsteps
+    feet = steps.feet_before_step()[-1]
+    mid = 0.5 * (feet["left"] + feet["right"])
+    mid[2] = math.atan2(math.sin(feet["left"][2]) + math.sin(feet["right"][2]),
+                        math.cos(feet["left"][2]) + math.cos(feet["right"][2]))
+    return {
+        "base_offset": np.array([q[4], q[5], 0.0]),
+        "sole_points": np.asarray(robot.model.sole_contact_points, float),
+        "final_midpoint": mid,
+    }
+
+
+def compute_metrics(log: Log, info: dict, inputs: dict) -> dict:
+    return closed_loop_metrics(log, info, inputs["base_offset"], inputs["sole_points"], inputs["final_midpoint"])
+
+
+def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, progress: bool = False) -> tuple[Log, dict]:
+    loop = build_closed_loop(cfg)
+    log, info = loop.simulate(progress=progress)
+    inputs = metric_inputs(loop)
+    log.meta["metric_inputs"] = {k: np.asarray(v).tolist() for k, v in inputs.items()}
+    metrics = compute_metrics(log, info, inputs)
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        log.save(out / "log.npz")
+        (out / "config.yaml").write_text(cfgmod.dump_scenario(cfg))
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    return log, metrics

@@ -1,0 +1,365 @@
+"""DifferentialIK: whole-body inverse kinematics on the "control robot", a multi-task weighted QP on joint velocities.
+
+``WholeBodyIK`` holds its own plant context (kinematics only, no SceneGraph) and solves, each tick,
+
+    min_v  sum_i w_i |J_i v - v_i*|^2 + w_post |v_joints - K_post (q_nom - q)|^2 + eps |v|^2
+    s.t.   joint position limits over the tick (q + v dt within limits) and joint velocity limits,
+
+with v the 38 generalized velocities including the floating base. Tasks (v_i* = feed-forward + K (target - current)):
+CoM (3), both soles 6-D, both grippers 6-D (when the hand is in contact), base and torso orientation. The
+equality-free optimum is computed by Cholesky; when it violates a bound, OSQP (set up once, updated, warm-started)
+solves the bounded QP. The control robot is integrated with the floating base's quaternion advanced by the exact
+exponential map.
+
+The ``DifferentialIK`` LeafSystem keeps the control robot's configuration as discrete state and outputs its joint
+positions and velocities to the plant's desired-state port (actuator order).
+
+Anchoring: the control robot is integrated open loop, while the real robot stands where its stance feet landed. The
+offset delta (xy) of the measured stance soles from the control robot's stance soles says where the real robot is
+relative to the control robot; every world-frame target that is not a stance sole (CoM, swinging sole, hands) is
+shifted by -delta (low-passed, ``anchor_period``), so that the real robot realises the plan in the world frame and
+small touchdown errors do not accumulate step after step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import osqp
+import scipy.linalg
+import scipy.sparse as sp
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from lomanip.config import IkConfig
+from lomanip.robot import FEET, HANDS, Jvrc
+from lomanip.spatial import rotation_rpy
+
+INF = 1e30
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector w with exp([w]x) = R."""
+    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
+    angle = math.acos(c)
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-6:
+        return 0.5 * v
+    if angle > math.pi - 1e-4:  # near pi: from the symmetric part
+        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))
+        axis[1] = math.copysign(axis[1], R[0, 1] + R[1, 0]) if axis[0] > 0 else axis[1]
+        axis[2] = math.copysign(axis[2], R[0, 2] + R[2, 0]) if axis[0] > 0 else axis[2]
+        return angle * axis / np.linalg.norm(axis)
+    return angle / (2.0 * math.sin(angle)) * v
+
+
+def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions (w, x, y, z)."""
+    return np.array(
+        [
+            a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+            a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+            a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+            a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+        ]
+    )
+
+
+def integrate_configuration(q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
+    """q (quaternion w x y z, position, joints) advanced by v (angular velocity in world, linear velocity in world,
+    joint rates) over dt: the base rotation by the exact exponential map, then re-normalised."""
+    out = q.copy()
+    w = v[:3] * dt
+    angle = math.sqrt(w @ w)
+    if angle > 1e-12:
+        s = math.sin(0.5 * angle) / angle
+        dq = np.array([math.cos(0.5 * angle), w[0] * s, w[1] * s, w[2] * s])
+        quat = quaternion_multiply(dq, q[:4])  # world-frame angular velocity: R_new = exp(w) R
+        out[:4] = quat / math.sqrt(quat @ quat)
+    out[4:7] = q[4:7] + v[3:6] * dt
+    out[7:] = q[7:] + v[6:] * dt
+    return out
+
+
+@dataclass
+class IkTargets:
+    """Targets of one tick (world frame). Poses are xyz + rpy; velocities (v, omega) for soles, (omega, v) nowhere:
+    all 6-vectors of velocity are (vx, vy, vz, wx, wy, wz)."""
+
+    com: np.ndarray
+    com_vel: np.ndarray
+    foot_pose: np.ndarray  # (2, 6)
+    foot_vel: np.ndarray  # (2, 6)
+    hand_pose: np.ndarray  # (2, 6)
+    hand_active: np.ndarray  # (2,) bool
+    base_yaw: float
+
+
+class WholeBodyIK:
+    def __init__(self, robot: Jvrc, cfg: IkConfig, dt: float, q_nominal: np.ndarray, always_osqp: bool = False):
+        self.robot, self.cfg, self.dt = robot, cfg, dt
+        self.always_osqp = always_osqp
+        plant = robot.plant
+        self.plant = plant
+        self.ctx = plant.CreateDefaultContext()
+        self.nv = plant.num_velocities()
+        self.nq = plant.num_positions()
+        self.q_nominal = np.asarray(q_nominal, float).copy()
+        self._W = plant.world_frame()
+        lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+        margin = math.radians(cfg.joint_limit_margin_deg)
+        self._q_lo = lo[7:] + margin
+        self._q_hi = hi[7:] - margin
+        self._v_max = cfg.velocity_limit_scale * plant.GetVelocityUpperLimits()[6:]
+        self._frames = {
+            **{f"{s}_sole": robot.sole_frames[s] for s in FEET},
+            **{f"{s}_gripper": robot.gripper_frames[s] for s in HANDS},
+            "base": robot.base_body.body_frame(),
+            "torso": robot.torso_frame,
+        }
+        nv = self.nv
+        self._reg = cfg.regularization * np.eye(nv)
+        self._post_rows = np.arange(6, nv)
+        self._osqp = osqp.OSQP()
+        pmask = np.triu(np.ones((nv, nv), dtype=bool))
+        rows, cols = np.nonzero(pmask)
+        order = np.lexsort((rows, cols))
+        self._prow, self._pcol = rows[order], cols[order]
+        P0 = sp.csc_matrix((np.eye(nv)[self._prow, self._pcol] + 1e-12, (self._prow, self._pcol)), shape=(nv, nv))
+        P0.sort_indices()
+        self._lb = np.full(nv, -INF)
+        self._ub = np.full(nv, INF)
+        self._osqp.setup(P=P0, q=np.zeros(nv), A=sp.identity(nv, format="csc"), l=self._lb, u=self._ub,
+                         verbose=False, eps_abs=1e-6, eps_rel=1e-6, polishing=True, warm_starting=True,
+                         max_iter=2000, check_termination=5)
+        self.osqp_calls = 0
+        self.last_errors = np.zeros(6)
+
+    # -------------------------------------------------------------------- kinematics
+    def set_q(self, q: np.ndarray) -> None:
+        self.plant.SetPositions(self.ctx, q)
+
+    def frame_pose(self, name: str):
+        X = self._frames[name].CalcPoseInWorld(self.ctx)
+        return X.translation(), X.rotation().matrix()
+
+    def frame_jacobian(self, name: str) -> np.ndarray:
+        """6 x nv: rows angular velocity (3) then translational velocity (3) of the frame origin, in world."""
+        return self.plant.CalcJacobianSpatialVelocity(
+            self.ctx, JacobianWrtVariable.kV, self._frames[name], np.zeros(3), self._W, self._W
+        )
+
+    def com(self) -> np.ndarray:
+        return self.plant.CalcCenterOfMassPositionInWorld(self.ctx)
+
+    # -------------------------------------------------------------------- the QP
+    def solve(self, q: np.ndarray, t: IkTargets) -> np.ndarray:
+        """Joint velocities v (nv) for one tick from configuration q."""
+        cfg = self.cfg
+        self.set_q(q)
+        nv = self.nv
+        H = self._reg.copy()
+        g = np.zeros(nv)
+        errors = self.last_errors
+
+        def add(J, target, w):
+            nonlocal H, g
+            H += w * (J.T @ J)
+            g += w * (J.T @ target)
+
+        # CoM
+        Jc = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
+            self.ctx, JacobianWrtVariable.kV, self._W, self._W
+        )
+        e_com = t.com - self.com()
+        errors[0] = math.sqrt(e_com @ e_com)
+        add(Jc, t.com_vel + cfg.gain_com * e_com, cfg.weight_com)
+        # soles and grippers
+        for i, side in enumerate(FEET):
+            p, R = self.frame_pose(f"{side}_sole")
+            J = self.frame_jacobian(f"{side}_sole")
+            e_p = t.foot_pose[i, :3] - p
+            e_r = rotation_log(rotation_rpy(t.foot_pose[i, 3:]) @ R.T)
+            errors[1 + i] = max(math.sqrt(e_p @ e_p), 0.0)
+            target = np.concatenate([t.foot_vel[i, 3:] + cfg.gain_foot * e_r, t.foot_vel[i, :3] + cfg.gain_foot * e_p])
+            add(J, target, cfg.weight_foot)
+        for i, side in enumerate(HANDS):
+            if not t.hand_active[i]:
+                continue
+            p, R = self.frame_pose(f"{side}_gripper")
+            J = self.frame_jacobian(f"{side}_gripper")
+            e_p = t.hand_pose[i, :3] - p
+            e_r = rotation_log(rotation_rpy(t.hand_pose[i, 3:]) @ R.T)
+            errors[3 + i] = math.sqrt(e_p @ e_p)
+            add(J, np.concatenate([cfg.gain_hand * e_r, cfg.gain_hand * e_p]), cfg.weight_hand)
+        # base and torso upright, facing the feet's mean yaw
+        R_up = rotation_rpy((0.0, 0.0, t.base_yaw))
+        for name, w in (("base", cfg.weight_base), ("torso", cfg.weight_torso)):
+            _, R = self.frame_pose(name)
+            J = self.frame_jacobian(name)[:3]
+            add(J, cfg.gain_orientation * rotation_log(R_up @ R.T), w)
+        # posture
+        wp = cfg.weight_posture
+        H[self._post_rows, self._post_rows] += wp
+        g[6:] += wp * cfg.gain_posture * (self.q_nominal[7:] - q[7:])
+        # bounds over the tick
+        lo = np.maximum((self._q_lo - q[7:]) / self.dt, -self._v_max)
+        hi = np.minimum((self._q_hi - q[7:]) / self.dt, self._v_max)
+        lo = np.minimum(lo, hi)  # a joint already beyond a limit may only move back
+        try:
+            v = scipy.linalg.cho_solve(scipy.linalg.cho_factor(H, check_finite=False), g, check_finite=False)
+        except np.linalg.LinAlgError:
+            v = np.linalg.lstsq(H, g, rcond=None)[0]
+        vj = v[6:]
+        if self.always_osqp or np.any(vj < lo - 1e-12) or np.any(vj > hi + 1e-12):
+            v = self._solve_bounded(H, g, lo, hi, v)
+        return v
+
+    def _solve_bounded(self, H, g, lo, hi, v0):
+        self.osqp_calls += 1
+        s = self._osqp._solver
+        s.update_data_mat(P_x=H[self._prow, self._pcol], P_i=None, A_x=None, A_i=None)
+        self._lb[6:], self._ub[6:] = lo, hi
+        s.update_data_vec(q=-g, l=self._lb, u=self._ub)
+        s.warm_start(x=np.concatenate([v0[:6], np.clip(v0[6:], lo, hi)]), y=None)
+        s.solve()
+        if s.info.status_val in (1, 2):
+            v = s.solution.x.copy()
+        else:  # never leave the limits, even if OSQP fails
+            v = v0.copy()
+        v[6:] = np.clip(v[6:], lo, hi)
+        return v
+
+    def step(self, q: np.ndarray, t: IkTargets) -> tuple[np.ndarray, np.ndarray]:
+        v = self.solve(q, t)
+        return integrate_configuration(q, v, self.dt), v
+
+
+class DifferentialIK(LeafSystem):
+    """Inputs: ``com_target`` 3, ``com_vel_target`` 3, ``com_acc_command`` 3 (the ST's c'^d, dc'^d, ddc^c),
+    ``{left,right}_foot_pose`` 6 / ``_velocity`` 6 (foot damping commands), ``{left,right}_hand_pose`` 6,
+    ``hands_active`` 2.
+    Outputs: ``desired_state`` 2 x 32 (joint q, v in actuator order, for the plant), ``q`` (control robot
+    configuration), ``com`` 3 (control robot CoM), ``com_command`` 6 (the CoM position and velocity the CoM task
+    tracked), ``task_errors`` 6 (CoM, soles, grippers position errors).
+
+    ``IkConfig.com_mode``: 'integrate' tracks the CoM obtained by integrating the ST's ddc^c on the control robot
+    (started from the target, so without feedback it reproduces c'^d); 'track' tracks c'^d, dc'^d directly.
+    """
+
+    def __init__(self, robot: Jvrc, cfg: IkConfig, dt: float, q0: np.ndarray, q_nominal: np.ndarray,
+                 com0: np.ndarray):
+        super().__init__()
+        self.ik = WholeBodyIK(robot, cfg, dt, q_nominal)
+        self.cfg, self._dt = cfg, dt
+        plant = robot.plant
+        self._q_index = np.array([plant.GetJointByName(n).position_start() for n in robot.joint_names])
+        self._v_index = np.array([plant.GetJointByName(n).velocity_start() for n in robot.joint_names])
+        self._in = {}
+        for name, n in (("com_target", 3), ("com_vel_target", 3), ("com_acc_command", 3), ("hands_active", 2)):
+            self._in[name] = self.DeclareVectorInputPort(name, n)
+        for side in FEET:
+            self._in[f"{side}_foot_pose"] = self.DeclareVectorInputPort(f"{side}_foot_pose", 6)
+            self._in[f"{side}_foot_velocity"] = self.DeclareVectorInputPort(f"{side}_foot_velocity", 6)
+        for side in HANDS:
+            self._in[f"{side}_hand_pose"] = self.DeclareVectorInputPort(f"{side}_hand_pose", 6)
+        for side in FEET:
+            self._in[f"{side}_sole_measured"] = self.DeclareVectorInputPort(f"{side}_sole_measured", 6)
+        self._in["contact_phase"] = self.DeclareVectorInputPort("contact_phase", 2)
+        nq, nv = plant.num_positions(), plant.num_velocities()
+        self._nq, self._nv = nq, nv
+        x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(2)])
+        self._x = self.DeclareDiscreteState(BasicVector(x0))
+        self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+        st = {self.discrete_state_ticket(self._x)}
+        nj = len(robot.joint_names)
+        self.DeclareVectorOutputPort("desired_state", 2 * nj, self._calc_desired, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("q", nq, self._calc_q, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("com_command", 6, self._calc_com_cmd, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("task_errors", 6, self._calc_err, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("anchor_offset", 2, self._calc_anchor, prerequisites_of_calc=st)
+        self._foot = np.zeros((2, 6))
+        self._foot_v = np.zeros((2, 6))
+        self._hand = np.zeros((2, 6))
+
+    def _split(self, x):
+        nq, nv = self._nq, self._nv
+        return x[:nq], x[nq : nq + nv], x[nq + nv : nq + nv + 3], x[nq + nv + 3 : nq + nv + 6]
+
+    def _anchor(self, context, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
+        """Low-passed xy offset of the measured stance soles from the control robot's."""
+        if self.cfg.anchor_period <= 0.0:
+            return delta
+        contact = self._in["contact_phase"].Eval(context) > 0.5
+        if not contact.any():
+            return delta
+        self.ik.set_q(q)
+        offset = np.zeros(2)
+        for i, side in enumerate(FEET):
+            if contact[i]:
+                offset += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.frame_pose(f"{side}_sole")[0][:2]
+        offset /= contact.sum()
+        return delta + min(1.0, self._dt / self.cfg.anchor_period) * (offset - delta)
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._x).get_value()
+        q, _, c_cmd, dc_cmd = self._split(x)
+        delta = self._anchor(context, q, x[-2:])
+        u = lambda name: self._in[name].Eval(context)  # noqa: E731
+        c_t, dc_t = u("com_target"), u("com_vel_target")
+        if self.cfg.com_mode == "integrate":
+            com, com_vel = c_cmd.copy(), dc_cmd.copy()
+            com[2], com_vel[2] = c_t[2], dc_t[2]
+        else:
+            com, com_vel = c_t, dc_t
+        contact = u("contact_phase") > 0.5
+        com = com.copy()
+        com[:2] -= delta
+        for i, side in enumerate(FEET):
+            self._foot[i] = u(f"{side}_foot_pose")
+            self._foot_v[i] = u(f"{side}_foot_velocity")
+            if not contact[i]:
+                self._foot[i, :2] -= delta
+        for i, side in enumerate(HANDS):
+            self._hand[i] = u(f"{side}_hand_pose")
+            self._hand[i, :2] -= delta
+        yaw = math.atan2(math.sin(self._foot[0, 5]) + math.sin(self._foot[1, 5]),
+                         math.cos(self._foot[0, 5]) + math.cos(self._foot[1, 5]))
+        targets = IkTargets(com, com_vel, self._foot, self._foot_v, self._hand, u("hands_active") > 0.5, yaw)
+        q_new, v = self.ik.step(q, targets)
+        # the commanded CoM state for the next tick: integrate the ST's command acceleration
+        acc = u("com_acc_command")
+        dc_next = dc_cmd + self._dt * acc
+        c_next = c_cmd + self._dt * dc_cmd + 0.5 * self._dt**2 * acc
+        out = discrete_state.get_mutable_vector(self._x).get_mutable_value()
+        nq, nv = self._nq, self._nv
+        out[:nq] = q_new
+        out[nq : nq + nv] = v
+        out[nq + nv : nq + nv + 3] = c_next
+        out[nq + nv + 3 : nq + nv + 6] = dc_next
+        out[nq + nv + 6 : nq + nv + 12] = self.ik.last_errors
+        out[nq + nv + 12 :] = delta
+
+    def _calc_desired(self, context, output):
+        x = context.get_discrete_state(self._x).get_value()
+        q, v, _, _ = self._split(x)
+        o = output.get_mutable_value()
+        n = self._q_index.size
+        o[:n] = q[self._q_index]
+        o[n:] = v[self._v_index]
+
+    def _calc_q(self, context, output):
+        output.get_mutable_value()[:] = self._split(context.get_discrete_state(self._x).get_value())[0]
+
+    def _calc_com_cmd(self, context, output):
+        _, _, c, dc = self._split(context.get_discrete_state(self._x).get_value())
+        output.get_mutable_value()[:] = np.concatenate([c, dc])
+
+    def _calc_err(self, context, output):
+        x = context.get_discrete_state(self._x).get_value()
+        output.get_mutable_value()[:] = x[self._nq + self._nv + 6 : self._nq + self._nv + 12]
+
+    def _calc_anchor(self, context, output):
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[-2:]

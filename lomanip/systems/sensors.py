@@ -1,0 +1,36 @@
+"""ForceTorqueSensor: 6-axis force/torque readings from the plant's joint reaction forces.
+
+For a weld joint J with parent P and child C, Drake's ``get_reaction_forces_output_port()`` gives F_CJc_Jc: the spatial
+force the parent applies on the child at the child's joint frame Jc, expressed in Jc. The sensor convention is the
+wrench the *environment* applies on the robot through the sensor, i.e. on the child side: for the massless sensor
+links carrying the sole contact or the hand loads, that is -F_CJc_Jc (what acts on the child is balanced by what the
+parent applies). A foot sensor reads the ground reaction on the foot; a wrist sensor the load on the hand.
+
+Output ports: one per sensor, ``<name>`` 6 = (torque, force) in the sensor (child joint) frame, about its origin. All
+sensors are read from one evaluation of the reaction forces.
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem
+
+from lomanip.systems.bundle import declare_bundle
+
+
+class ForceTorqueSensor(LeafSystem):
+    def __init__(self, plant, joints: dict):
+        """``joints``: sensor name -> weld Joint of ``plant`` whose child link is the sensor link."""
+        super().__init__()
+        self._reactions = self.DeclareAbstractInputPort(
+            "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
+        )
+        self._index = [int(joint.index()) for joint in joints.values()]
+        self._layout, _ = declare_bundle(self, {name: 6 for name in joints}, self._calc, {self._reactions.ticket()})
+
+    def _calc(self, context, output):
+        reactions = self._reactions.Eval(context)
+        v = output.get_mutable_value()
+        for k, index in enumerate(self._index):
+            F = reactions[index]
+            v[6 * k : 6 * k + 3] = -F.rotational()
+            v[6 * k + 3 : 6 * k + 6] = -F.translational()

@@ -183,18 +183,20 @@ class IkConfig:
     'integrate' (it follows the ST's ddc^c integrated on the control robot; measured: falls stepping in place)."""
 
     com_mode: str = "track"
-    weight_com: float = 1000.0
+    weight_com: float = 10000.0
     weight_foot: float = 10000.0
     weight_hand: float = 1000.0
     weight_base: float = 300.0
     weight_torso: float = 300.0
-    weight_posture: float = 10.0
+    weight_posture: float = 1.0
     regularization: float = 1e-6
     gain_com: float = 100.0
     gain_foot: float = 200.0
     gain_hand: float = 100.0
     gain_orientation: float = 100.0
     gain_posture: float = 5.0
+    max_feedback_speed: float = 0.5  # m/s: cap of a task's position feedback K e
+    max_feedback_rate: float = 1.5  # rad/s: cap of a task's orientation feedback
     joint_limit_margin_deg: float = 1.0
     velocity_limit_scale: float = 1.0
     anchor_period: float = 0.1  # s; 0: the control robot is never re-anchored to the measured stance feet
@@ -387,7 +389,7 @@ def validate_ik(k: IkConfig, prefix: str = "ik") -> None:
     _require(k.com_mode in ("integrate", "track"), f"{prefix}.com_mode", "must be 'integrate' or 'track'", k.com_mode)
     for name in ("weight_com", "weight_foot", "weight_hand", "weight_base", "weight_torso", "weight_posture",
                  "regularization", "gain_com", "gain_foot", "gain_hand", "gain_orientation", "gain_posture",
-                 "joint_limit_margin_deg", "anchor_period"):
+                 "joint_limit_margin_deg", "anchor_period", "max_feedback_speed", "max_feedback_rate"):
         v = getattr(k, name)
         _require(v >= 0.0 and math.isfinite(v), f"{prefix}.{name}", "must be finite and >= 0", v)
     _require(0.0 < k.velocity_limit_scale <= 1.0, f"{prefix}.velocity_limit_scale", "must be in (0, 1]",

@@ -24,24 +24,30 @@ pd_gains:
   R_WRIST_Y: [2000.0, 20.0]
   L_WRIST_R: [2000.0, 20.0]
   L_WRIST_Y: [2000.0, 20.0]
-# nominal half-sitting posture (deg); legs solved for a 0.825 m CoM over the feet midpoint, feet 0.21 m apart
+# nominal half-sitting posture (deg); legs solved for a 0.825 m CoM over the feet midpoint, feet 0.21 m apart.
+# Arms: elbow yaw and wrist roll off zero, so that the 7-joint arm is not singular for the 6-D hand task (with both at
+# 0 the elbow-yaw and wrist-yaw axes are coaxial and the arm Jacobian has rank 5).
 # (scripts/solve_nominal_posture.py prints these)
 nominal_posture_deg:
-  R_HIP_P: -33.59
-  R_HIP_R: -0.33
-  R_HIP_Y: 0.97
-  R_KNEE: 71.00
-  R_ANKLE_R: 1.03
-  R_ANKLE_P: -37.42
-  L_HIP_P: -33.59
-  L_HIP_R: 0.33
-  L_HIP_Y: -0.97
-  L_KNEE: 71.00
-  L_ANKLE_R: -1.03
-  L_ANKLE_P: -37.42
+  R_HIP_P: -32.91
+  R_HIP_R: -0.35
+  R_HIP_Y: 0.95
+  R_KNEE: 70.08
+  R_ANKLE_R: 1.01
+  R_ANKLE_P: -37.17
+  L_HIP_P: -32.91
+  L_HIP_R: 0.35
+  L_HIP_Y: -0.95
+  L_KNEE: 70.08
+  L_ANKLE_R: -1.01
+  L_ANKLE_P: -37.17
   R_SHOULDER_P: 20.0
-  R_SHOULDER_R: -25.0
+  R_SHOULDER_R: -10.0
   R_ELBOW_P: -90.0
+  R_ELBOW_Y: -30.0
+  R_WRIST_R: 30.0
   L_SHOULDER_P: 20.0
-  L_SHOULDER_R: 25.0
+  L_SHOULDER_R: 10.0
   L_ELBOW_P: -90.0
+  L_ELBOW_Y: 30.0
+  L_WRIST_R: -30.0

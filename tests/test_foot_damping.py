@@ -12,7 +12,7 @@ RIGHT = np.array([0.0, -0.105, 0.0, 0.0, 0.0, 0.0])
 
 
 def make(cfg=None, contact=(1.0, 1.0)):
-    sys = FootDampingControl(cfg or FootDampingConfig(wrench_filter_period=0.0), DT)
+    sys = FootDampingControl(cfg or FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0), DT)
     ctx = sys.CreateDefaultContext()
     sys.GetInputPort("left_foot_pose").FixValue(ctx, LEFT)
     sys.GetInputPort("right_foot_pose").FixValue(ctx, RIGHT)
@@ -64,7 +64,7 @@ def test_cop_converges_to_the_desired_one_on_a_compliant_sole():
 
 
 def test_corrections_stay_bounded_under_a_persistent_error():
-    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.3)
+    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.3, angle_leak_period=0.0)
     sys, ctx = make(cfg)
     prev = np.zeros(6)
     for k in range(1000):  # 2 s of a 5 cm CoP error that the feet never reduce
@@ -102,3 +102,13 @@ def test_swing_foot_follows_its_reference_untouched():
     corr = sys.GetOutputPort("corrections").Eval(ctx)
     assert corr[2] == corr[3] == corr[5] == 0.0
     assert corr[1] < 0.0  # the support foot is still damped
+
+
+def test_leaky_corrections_settle_at_admittance_times_leak_times_error():
+    """With the leak T, a persistent torque error e gives the steady correction A T e (a first-order lag)."""
+    cfg = FootDampingConfig(wrench_filter_period=0.0, cop_admittance=0.005, angle_leak_period=0.3)
+    sys, ctx = make(cfg)
+    meas = wrench(0.02, 0.0, 300.0)  # 2 cm ahead: tau_y error = -6 N m
+    for _ in range(1500):  # 3 s = 10 leak periods
+        corr = step(sys, ctx, [wrench(fz=300.0), wrench(fz=300.0)], [meas, wrench(fz=300.0)])
+    assert corr[1] == pytest.approx(0.005 * 0.3 * (-6.0), rel=1e-3)

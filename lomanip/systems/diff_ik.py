@@ -55,6 +55,12 @@ def rotation_log(R: np.ndarray) -> np.ndarray:
     return angle / (2.0 * math.sin(angle)) * v
 
 
+def capped(v: np.ndarray, limit: float) -> np.ndarray:
+    """v scaled down to norm ``limit`` if longer."""
+    n = math.sqrt(v @ v)
+    return v * (limit / n) if n > limit else v
+
+
 def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product of quaternions (w, x, y, z)."""
     return np.array(
@@ -175,7 +181,8 @@ class WholeBodyIK:
         )
         e_com = t.com - self.com()
         errors[0] = math.sqrt(e_com @ e_com)
-        add(Jc, t.com_vel + cfg.gain_com * e_com, cfg.weight_com)
+        vmax, wmax = cfg.max_feedback_speed, cfg.max_feedback_rate
+        add(Jc, t.com_vel + capped(cfg.gain_com * e_com, vmax), cfg.weight_com)
         # soles and grippers
         for i, side in enumerate(FEET):
             p, R = self.frame_pose(f"{side}_sole")
@@ -183,7 +190,8 @@ class WholeBodyIK:
             e_p = t.foot_pose[i, :3] - p
             e_r = rotation_log(rotation_rpy(t.foot_pose[i, 3:]) @ R.T)
             errors[1 + i] = max(math.sqrt(e_p @ e_p), 0.0)
-            target = np.concatenate([t.foot_vel[i, 3:] + cfg.gain_foot * e_r, t.foot_vel[i, :3] + cfg.gain_foot * e_p])
+            target = np.concatenate([t.foot_vel[i, 3:] + capped(cfg.gain_foot * e_r, wmax),
+                                     t.foot_vel[i, :3] + capped(cfg.gain_foot * e_p, vmax)])
             add(J, target, cfg.weight_foot)
         for i, side in enumerate(HANDS):
             if not t.hand_active[i]:
@@ -193,13 +201,14 @@ class WholeBodyIK:
             e_p = t.hand_pose[i, :3] - p
             e_r = rotation_log(rotation_rpy(t.hand_pose[i, 3:]) @ R.T)
             errors[3 + i] = math.sqrt(e_p @ e_p)
-            add(J, np.concatenate([cfg.gain_hand * e_r, cfg.gain_hand * e_p]), cfg.weight_hand)
+            add(J, np.concatenate([capped(cfg.gain_hand * e_r, wmax), capped(cfg.gain_hand * e_p, vmax)]),
+                cfg.weight_hand)
         # base and torso upright, facing the feet's mean yaw
         R_up = rotation_rpy((0.0, 0.0, t.base_yaw))
         for name, w in (("base", cfg.weight_base), ("torso", cfg.weight_torso)):
             _, R = self.frame_pose(name)
             J = self.frame_jacobian(name)[:3]
-            add(J, cfg.gain_orientation * rotation_log(R_up @ R.T), w)
+            add(J, capped(cfg.gain_orientation * rotation_log(R_up @ R.T), wmax), w)
         # posture
         wp = cfg.weight_posture
         H[self._post_rows, self._post_rows] += wp

@@ -1,0 +1,116 @@
+"""DifferentialIK on the control robot alone: targets reached, joint limits respected, graceful when out of reach."""
+
+import math
+
+import numpy as np
+import pytest
+
+from lomanip.config import IkConfig
+from lomanip.robot import FEET, HANDS, control_robot
+from lomanip.spatial import rotation_rpy
+from lomanip.systems.diff_ik import DifferentialIK, IkTargets, WholeBodyIK, integrate_configuration, rotation_log
+
+DT = 0.002
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return control_robot()
+
+
+def nominal_targets(ik, robot):
+    ik.set_q(robot.q_nominal)
+    feet = np.zeros((2, 6))
+    hands = np.zeros((2, 6))
+    for i, s in enumerate(FEET):
+        p, R = ik.frame_pose(f"{s}_sole")
+        feet[i, :3] = p
+    for i, s in enumerate(HANDS):
+        p, R = ik.frame_pose(f"{s}_gripper")
+        from lomanip.spatial import rpy_from_rotation
+
+        hands[i, :3], hands[i, 3:] = p, rpy_from_rotation(R)
+    return IkTargets(ik.com(), np.zeros(3), feet, np.zeros((2, 6)), hands, np.array([True, True]), 0.0)
+
+
+def errors(ik, q, t):
+    ik.set_q(q)
+    out = {"com": np.linalg.norm(ik.com() - t.com)}
+    for i, s in enumerate(FEET):
+        p, R = ik.frame_pose(f"{s}_sole")
+        out[f"{s}_sole"] = (np.linalg.norm(p - t.foot_pose[i, :3]),
+                            math.degrees(np.linalg.norm(rotation_log(rotation_rpy(t.foot_pose[i, 3:]) @ R.T))))
+    for i, s in enumerate(HANDS):
+        p, R = ik.frame_pose(f"{s}_gripper")
+        out[f"{s}_gripper"] = (np.linalg.norm(p - t.hand_pose[i, :3]),
+                               math.degrees(np.linalg.norm(rotation_log(rotation_rpy(t.hand_pose[i, 3:]) @ R.T))))
+    return out
+
+
+def within_limits(robot, q):
+    lo, hi = robot.plant.GetPositionLowerLimits(), robot.plant.GetPositionUpperLimits()
+    return bool(np.all(q[7:] >= lo[7:] - 1e-9) and np.all(q[7:] <= hi[7:] + 1e-9))
+
+
+def test_targets_2cm_5deg_away_are_reached_within_50_ticks(robot):
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    t = nominal_targets(ik, robot)
+    t.com = t.com + [0.02, -0.01, -0.01]
+    t.foot_pose[0] += [0.02, 0.0, 0.01, 0.0, math.radians(5), 0.0]  # left sole 2.2 cm, 5 deg pitch
+    t.foot_pose[1] += [-0.01, -0.01, 0.0, 0.0, 0.0, math.radians(-5)]  # right sole 1.4 cm, 5 deg yaw
+    t.base_yaw = math.radians(-2.5)
+    t.hand_pose[0] += [0.02, 0.0, 0.0, math.radians(5), 0.0, 0.0]
+    t.hand_pose[1] += [0.0, 0.0, 0.02, 0.0, math.radians(5), 0.0]
+    q = robot.q_nominal.copy()
+    for _ in range(50):
+        q, v = ik.step(q, t)
+        assert within_limits(robot, q)
+        assert np.all(np.abs(v[6:]) <= robot.plant.GetVelocityUpperLimits()[6:] + 1e-9)
+    e = errors(ik, q, t)
+    assert e["com"] < 1e-3
+    for name in ("left_sole", "right_sole", "left_gripper", "right_gripper"):
+        assert e[name][0] < 1e-3 and e[name][1] < 0.5, (name, e[name])
+
+
+@pytest.mark.parametrize("offset,limited", [([0.8, 0.3, 0.6], False), ([-0.6, 0.0, 0.0], True)])
+def test_joint_limits_hold_and_out_of_reach_degrades_gracefully(robot, offset, limited):
+    """A hand target far in front (the arm stretches) or behind the back (the shoulder runs into its limits)."""
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    t = nominal_targets(ik, robot)
+    start = t.hand_pose[0, :3].copy()
+    t.hand_pose[0, :3] += offset
+    q = robot.q_nominal.copy()
+    for _ in range(400):
+        q, v = ik.step(q, t)
+        assert np.all(np.isfinite(q)) and within_limits(robot, q)
+    ik.set_q(q)
+    p, _ = ik.frame_pose("left_gripper")
+    d0, d1 = np.linalg.norm(start - t.hand_pose[0, :3]), np.linalg.norm(p - t.hand_pose[0, :3])
+    assert d1 < d0 - 0.05  # it got as close as it could
+    e = errors(ik, q, t)  # the feet did not let go to chase the hand
+    assert e["left_sole"][0] < 5e-3 and e["right_sole"][0] < 5e-3
+    if limited:
+        assert ik.osqp_calls > 0  # the limits became active and the bounded QP handled them
+        lo, hi = robot.plant.GetPositionLowerLimits(), robot.plant.GetPositionUpperLimits()
+        assert np.min(np.minimum(q[7:] - lo[7:], hi[7:] - q[7:])) < math.radians(1.0) + 1e-6
+
+
+def test_configuration_integration_is_exact_for_the_base_rotation():
+    q = np.zeros(39)
+    q[0] = 1.0
+    v = np.zeros(38)
+    v[2] = 1.0  # 1 rad/s yaw
+    for _ in range(500):
+        q = integrate_configuration(q, v, DT)
+    assert np.linalg.norm(q[:4]) == pytest.approx(1.0, abs=1e-12)
+    assert 2 * math.atan2(q[3], q[0]) == pytest.approx(1.0, abs=1e-9)  # 1 rad after 1 s
+
+
+def test_leaf_system_outputs_the_control_robot_joints_in_actuator_order(robot):
+    sys = DifferentialIK(robot, IkConfig(), DT, robot.q_nominal, robot.q_nominal, np.array([0, 0, 0.825]))
+    ctx = sys.CreateDefaultContext()
+    x = sys.GetOutputPort("desired_state").Eval(ctx)
+    for k, name in enumerate(robot.joint_names):
+        joint = robot.plant.GetJointByName(name)
+        assert x[k] == robot.q_nominal[joint.position_start()]
+    assert np.all(x[len(robot.joint_names):] == 0.0)

@@ -138,7 +138,7 @@ class StConfig:
     k_i: float = 0.0
     k_d: float = 0.0
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = 20.0
+    zmp_lag_rho: float = 22.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py
     integral_leak_period: float = 0.0  # 0: pure integral
     integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
     hand_wrench_filter_period: float = 0.05
@@ -223,6 +223,7 @@ class SimConfig:
     fall_tilt_deg: float = 30.0
     fall_height: float = 0.5
     loads: list[BodyLoadConfig] = field(default_factory=list)
+    log: str = "standard"  # 'standard' or 'full' (adds the stabilizer's and IK's internals)
 
 
 @dataclass
@@ -379,6 +380,7 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
              f"must be one of {approx} (PD actuators need one of them)", s.discrete_contact_approximation)
     for name in ("floor_friction", "foot_friction", "fall_tilt_deg", "fall_height"):
         _require(getattr(s, name) > 0.0, f"sim.{name}", "must be > 0", getattr(s, name))
+    _require(s.log in ("standard", "full"), "sim.log", "must be 'standard' or 'full'", s.log)
     for i, load in enumerate(s.loads):
         _vec(f"sim.loads[{i}].point", load.point)
         _validate_profile(f"sim.loads[{i}].profile", load.profile)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from lomanip.dynamics import GRAVITY, lipm_com_acceleration
+from lomanip.spatial import cross3
 
 
 def low_pass_step(y: np.ndarray, x: np.ndarray, dt: float, period: float) -> np.ndarray:
@@ -83,7 +84,9 @@ def net_foot_wrench(
     total = mass * (np.asarray(com_acc, dtype=float) + np.array([0.0, 0.0, gravity]))
     f = total - hand_forces.sum(axis=0)
     # sum of moments about c vanishes: (n_O - c x f) + sum((p - c) x f_ex + n_ex) = 0
-    n_o = np.cross(com, total) - (np.cross(hand_positions, hand_forces) + hand_moments).sum(axis=0)
+    n_o = cross3(com, total) - hand_moments.sum(axis=0)
+    for p, fe in zip(hand_positions, hand_forces):
+        n_o -= cross3(p, fe)
     return n_o, f
 
 

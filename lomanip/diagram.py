@@ -169,6 +169,7 @@ def build_reduced_loop(
         "kappa_desired": [kappa_desired],
         "gamma_desired": list(gamma_desired),
     }
+    desired["zmp_command_offset"] = [0.0, 0.0]
     for name, value in desired.items():
         src = b.AddNamedSystem(f"pg_{name}", ConstantVectorSource(value))
         b.Connect(src.get_output_port(), st_sys.GetInputPort(name))
@@ -264,22 +265,38 @@ class ClosedLoop:
         return collect_log(self.logger, run_meta(cfg, "closed_loop")), info
 
 
+# what every run logs (metrics and figures need these) ...
 CLOSED_LOOP_CHANNELS = {
-    "ref": PLANNER_CHANNELS["ref"] + ("left_hand_pose", "right_hand_pose"),
-    "pg": PLANNER_CHANNELS["pg"],
-    "st": ("zmp_command", "dcm_error", "dcm_target", "com_target", "com_acc_command", "net_wrench", "gamma_measured",
-           "kappa_measured", "gamma_error", "gamma_error_low", "gamma_error_high"),
-    "qp": ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop", "saturated"),
-    "est": ("com", "com_vel", "dcm", "zmp", "left_cop", "right_cop", "foot_forces", "hand_wrenches", "gamma",
-            "kappa", "base_pose", "left_sole_pose", "right_sole_pose", "left_foot_wrench_sole",
-            "right_foot_wrench_sole"),
+    "ref": ("zmp_ref", "ext_zmp_ref", "kappa", "gamma", "contact_phase", "left_foot_pose", "right_foot_pose",
+            "left_hand_wrench", "right_hand_wrench", "left_hand_pose", "right_hand_pose"),
+    "pg": ("com", "dcm", "zmp", "ext_zmp", "kappa"),
+    "st": ("zmp_command", "dcm_error", "com_target", "gamma_error", "gamma_error_low", "gamma_error_high"),
+    "qp": ("saturated",),
+    "est": ("com", "dcm", "zmp", "foot_forces", "hand_wrenches", "gamma", "base_pose", "left_sole_pose",
+            "right_sole_pose"),
+}
+# ... and what ``sim.log: full`` adds, for diagnosis
+FULL_CHANNELS = {
+    "pg": ("com_vel", "com_acc", "gamma"),
+    "st": ("dcm_target", "com_acc_command", "net_wrench", "gamma_measured", "kappa_measured", "gamma_error_high_rate"),
+    "qp": ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop"),
+    "est": ("com_vel", "left_cop", "right_cop", "kappa", "left_foot_wrench_sole", "right_foot_wrench_sole"),
     "damping": ("corrections",),
     "ik": ("com_command", "task_errors", "anchor_offset"),
 }
 
 
-def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None) -> ClosedLoop:
-    """Plant (JVRC-1 on a floor) + every block of Fig. 1, wired as DESIGN.md says; loggers at the controller period."""
+def channels_for(cfg: cfgmod.ScenarioConfig) -> dict:
+    out = {k: tuple(v) for k, v in CLOSED_LOOP_CHANNELS.items()}
+    if cfg.sim.log == "full":
+        for k, v in FULL_CHANNELS.items():
+            out[k] = out.get(k, ()) + tuple(v)
+    return out
+
+
+def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, zmp_offset=None) -> ClosedLoop:
+    """Plant (JVRC-1 on a floor) + every block of Fig. 1, wired as DESIGN.md says; loggers at the controller period.
+    ``zmp_offset``: optional Drake trajectory (2 rows) added to the ST's command ZMP (ZMP-lag identification)."""
     import math
 
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
@@ -337,6 +354,13 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None) 
         builder.Connect(S["pg"].GetOutputPort(pg_port), S["st"].GetInputPort(st_port))
     for name in ("com", "com_vel", "zmp", "hand_wrenches"):
         builder.Connect(S["est"].GetOutputPort(name), S["st"].GetInputPort(name))
+    if zmp_offset is None:
+        S["zmp_offset"] = builder.AddNamedSystem("zmp_offset", ConstantVectorSource(np.zeros(2)))
+    else:
+        from pydrake.systems.primitives import TrajectorySource
+
+        S["zmp_offset"] = builder.AddNamedSystem("zmp_offset", TrajectorySource(zmp_offset))
+    builder.Connect(S["zmp_offset"].get_output_port(), S["st"].GetInputPort("zmp_command_offset"))
     S["qp"] = builder.AddNamedSystem("wrench_qp", WrenchDistributionQP(cfg.qp, cfg.robot))
     builder.Connect(S["st"].GetOutputPort("net_wrench"), S["qp"].GetInputPort("net_wrench"))
     builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["qp"].GetInputPort("contact_phase"))
@@ -373,7 +397,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None) 
     if loads:
         S["loads"] = builder.AddNamedSystem("loads", WrenchLoads(loads, cfg.sim.time_step, cfg.duration + 1.0))
         builder.Connect(S["loads"].get_output_port(), plant.get_applied_spatial_force_input_port())
-    logger = add_tick_logger(builder, S, channels or CLOSED_LOOP_CHANNELS, dt)
+    logger = add_tick_logger(builder, S, channels or channels_for(cfg), dt)
     diagram = builder.Build()
     return ClosedLoop(cfg, diagram, plant, robot, ctrl, plan, S, logger)
 
@@ -389,3 +413,32 @@ def body_loads(cfg: cfgmod.ScenarioConfig, plant, robot) -> list:
         out.append((plant.GetBodyByName(load.body, robot.instance), np.asarray(load.point, float),
                     wrench_profile(load.profile)))
     return out
+
+
+def build_plant_only(cfg: cfgmod.ScenarioConfig) -> tuple[Diagram, object]:
+    """The simulation plant of ``build_closed_loop`` (same model, contact and time step) with its PD actuators holding
+    the nominal posture from a constant desired state: the cost of the physics alone."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from lomanip.robot import add_floor, add_jvrc, load_robot_model, nominal_configuration
+
+    model = load_robot_model(str(cfgmod.MODELS_DIR / f"{cfg.robot.model}.yaml"))
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(
+        MultibodyPlantConfig(
+            time_step=cfg.sim.time_step,
+            discrete_contact_approximation=cfg.sim.discrete_contact_approximation,
+            contact_model="point" if cfg.sim.contact == "point" else "hydroelastic_with_fallback",
+        ),
+        builder,
+    )
+    robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction)
+    add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
+    plant.Finalize()
+    q0 = nominal_configuration(robot)
+    plant.SetDefaultPositions(robot.instance, q0)
+    qj = np.array([q0[plant.GetJointByName(n, robot.instance).position_start()] for n in robot.joint_names])
+    src = builder.AddNamedSystem("hold", ConstantVectorSource(np.concatenate([qj, np.zeros(qj.size)])))
+    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(robot.instance))
+    return builder.Build(), plant

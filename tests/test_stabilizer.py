@@ -206,7 +206,8 @@ def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
     f = np.array([[-30.0, 0, 20], [-30.0, 0, 20]])
     values = {"com_desired": [0.05, 0, H], "com_vel_desired": [0, 0, 0], "com_acc_desired": [0, 0, 0],
               "kappa_desired": [1], "gamma_desired": [0, 0], "com": [0.06, 0.01, H], "com_vel": [0.02, 0, 0],
-              "zmp": [0.01, 0], "zmp_desired": [0.0, 0.0], "hand_wrenches": pack_hand_wrenches(p, np.zeros((2, 3)), f)}
+              "zmp": [0.01, 0], "zmp_desired": [0.0, 0.0], "hand_wrenches": pack_hand_wrenches(p, np.zeros((2, 3)), f),
+              "zmp_command_offset": [0.0, 0.0]}
     for k, v in values.items():
         sys.GetInputPort(k).FixValue(ctx, v)
     w = sys.GetOutputPort("net_wrench").Eval(ctx)
@@ -253,7 +254,7 @@ def test_dcm_feedback_law_for_known_inputs():
               "zmp_desired": [0.01, 0.0], "kappa_desired": [kappa], "gamma_desired": [0.03, 0.0],
               "com": [0.025, 0.012, H], "com_vel": [0.12, -0.01, 0.0], "zmp": [0.015, 0.002],
               "gamma_measured": [0.05, 0.01], "gamma_error_low": [0.015, 0.004], "gamma_error_high": [0.005, 0.006],
-              "gamma_error_high_rate": [0.02, -0.01]}
+              "gamma_error_high_rate": [0.02, -0.01], "zmp_command_offset": [0.0, 0.0]}
     # a consistent PG state: ddc^d = omega^2 (c^d - kappa z^d + gamma^d), eq. (4)
     values["com_acc_desired"] = [*(W**2 * (np.array([0.02, 0.01]) - kappa * np.array([0.01, 0.0]) + [0.03, 0.0])), 0]
     v = {k: np.array(x, float) for k, x in values.items()}

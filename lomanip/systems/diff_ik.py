@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import osqp
-import scipy.linalg
 import scipy.sparse as sp
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -126,7 +125,6 @@ class WholeBodyIK:
             "torso": robot.torso_frame,
         }
         nv = self.nv
-        self._reg = cfg.regularization * np.eye(nv)
         self._post_rows = np.arange(6, nv)
         self._osqp = osqp.OSQP()
         pmask = np.triu(np.ones((nv, nv), dtype=bool))
@@ -142,6 +140,10 @@ class WholeBodyIK:
                          max_iter=2000, check_termination=5)
         self.osqp_calls = 0
         self.last_errors = np.zeros(6)
+        self.sole_positions = np.zeros((2, 3))  # of the configuration of the last solve
+        self._J = np.zeros((33, nv))
+        self._target = np.zeros(33)
+        self._w = np.zeros(33)
 
     # -------------------------------------------------------------------- kinematics
     def set_q(self, q: np.ndarray) -> None:
@@ -165,62 +167,65 @@ class WholeBodyIK:
         """Joint velocities v (nv) for one tick from configuration q."""
         cfg = self.cfg
         self.set_q(q)
-        nv = self.nv
-        H = self._reg.copy()
-        g = np.zeros(nv)
+        J, target, w = self._J, self._target, self._w
         errors = self.last_errors
-
-        def add(J, target, w):
-            nonlocal H, g
-            H += w * (J.T @ J)
-            g += w * (J.T @ target)
-
+        vmax, wmax = cfg.max_feedback_speed, cfg.max_feedback_rate
         # CoM
-        Jc = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
+        J[0:3] = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
             self.ctx, JacobianWrtVariable.kV, self._W, self._W
         )
-        e_com = t.com - self.com()
-        errors[0] = math.sqrt(e_com @ e_com)
-        vmax, wmax = cfg.max_feedback_speed, cfg.max_feedback_rate
-        add(Jc, t.com_vel + capped(cfg.gain_com * e_com, vmax), cfg.weight_com)
-        # soles and grippers
+        e = t.com - self.com()
+        errors[0] = math.sqrt(e @ e)
+        target[0:3] = t.com_vel + capped(cfg.gain_com * e, vmax)
+        w[0:3] = cfg.weight_com
+        # soles (rows 3..14) and grippers (rows 15..26): [angular; linear]
         for i, side in enumerate(FEET):
+            r = 3 + 6 * i
             p, R = self.frame_pose(f"{side}_sole")
-            J = self.frame_jacobian(f"{side}_sole")
+            self.sole_positions[i] = p
+            J[r : r + 6] = self.frame_jacobian(f"{side}_sole")
             e_p = t.foot_pose[i, :3] - p
             e_r = rotation_log(rotation_rpy(t.foot_pose[i, 3:]) @ R.T)
-            errors[1 + i] = max(math.sqrt(e_p @ e_p), 0.0)
-            target = np.concatenate([t.foot_vel[i, 3:] + capped(cfg.gain_foot * e_r, wmax),
-                                     t.foot_vel[i, :3] + capped(cfg.gain_foot * e_p, vmax)])
-            add(J, target, cfg.weight_foot)
+            errors[1 + i] = math.sqrt(e_p @ e_p)
+            target[r : r + 3] = t.foot_vel[i, 3:] + capped(cfg.gain_foot * e_r, wmax)
+            target[r + 3 : r + 6] = t.foot_vel[i, :3] + capped(cfg.gain_foot * e_p, vmax)
+            w[r : r + 6] = cfg.weight_foot
         for i, side in enumerate(HANDS):
+            r = 15 + 6 * i
             if not t.hand_active[i]:
+                w[r : r + 6] = 0.0
+                J[r : r + 6] = 0.0
+                target[r : r + 6] = 0.0
                 continue
             p, R = self.frame_pose(f"{side}_gripper")
-            J = self.frame_jacobian(f"{side}_gripper")
+            J[r : r + 6] = self.frame_jacobian(f"{side}_gripper")
             e_p = t.hand_pose[i, :3] - p
             e_r = rotation_log(rotation_rpy(t.hand_pose[i, 3:]) @ R.T)
             errors[3 + i] = math.sqrt(e_p @ e_p)
-            add(J, np.concatenate([capped(cfg.gain_hand * e_r, wmax), capped(cfg.gain_hand * e_p, vmax)]),
-                cfg.weight_hand)
-        # base and torso upright, facing the feet's mean yaw
+            target[r : r + 3] = capped(cfg.gain_hand * e_r, wmax)
+            target[r + 3 : r + 6] = capped(cfg.gain_hand * e_p, vmax)
+            w[r : r + 6] = cfg.weight_hand
+        # base and torso upright, facing the feet's mean yaw (rows 27..32)
         R_up = rotation_rpy((0.0, 0.0, t.base_yaw))
-        for name, w in (("base", cfg.weight_base), ("torso", cfg.weight_torso)):
+        for k, (name, weight) in enumerate((("base", cfg.weight_base), ("torso", cfg.weight_torso))):
+            r = 27 + 3 * k
             _, R = self.frame_pose(name)
-            J = self.frame_jacobian(name)[:3]
-            add(J, capped(cfg.gain_orientation * rotation_log(R_up @ R.T), wmax), w)
-        # posture
+            J[r : r + 3] = self.frame_jacobian(name)[:3]
+            target[r : r + 3] = capped(cfg.gain_orientation * rotation_log(R_up @ R.T), wmax)
+            w[r : r + 3] = weight
+        WJ = w[:, None] * J
+        H = J.T @ WJ
+        g = WJ.T @ target
+        # posture regularisation on the joints
         wp = cfg.weight_posture
-        H[self._post_rows, self._post_rows] += wp
+        H[self._post_rows, self._post_rows] += wp + cfg.regularization
+        H[:6, :6] += np.eye(6) * cfg.regularization
         g[6:] += wp * cfg.gain_posture * (self.q_nominal[7:] - q[7:])
         # bounds over the tick
         lo = np.maximum((self._q_lo - q[7:]) / self.dt, -self._v_max)
         hi = np.minimum((self._q_hi - q[7:]) / self.dt, self._v_max)
         lo = np.minimum(lo, hi)  # a joint already beyond a limit may only move back
-        try:
-            v = scipy.linalg.cho_solve(scipy.linalg.cho_factor(H, check_finite=False), g, check_finite=False)
-        except np.linalg.LinAlgError:
-            v = np.linalg.lstsq(H, g, rcond=None)[0]
+        v = np.linalg.solve(H, g)
         vj = v[6:]
         if self.always_osqp or np.any(vj < lo - 1e-12) or np.any(vj > hi + 1e-12):
             v = self._solve_bounded(H, g, lo, hi, v)
@@ -292,6 +297,7 @@ class DifferentialIK(LeafSystem):
         self._foot = np.zeros((2, 6))
         self._foot_v = np.zeros((2, 6))
         self._hand = np.zeros((2, 6))
+        self._solved = False
 
     def _split(self, x):
         nq, nv = self._nq, self._nv
@@ -302,13 +308,12 @@ class DifferentialIK(LeafSystem):
         if self.cfg.anchor_period <= 0.0:
             return delta
         contact = self._in["contact_phase"].Eval(context) > 0.5
-        if not contact.any():
+        if not contact.any() or not self._solved:
             return delta
-        self.ik.set_q(q)
         offset = np.zeros(2)
         for i, side in enumerate(FEET):
-            if contact[i]:
-                offset += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.frame_pose(f"{side}_sole")[0][:2]
+            if contact[i]:  # the control robot's soles as of the last tick's solve (they do not move in stance)
+                offset += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.sole_positions[i, :2]
         offset /= contact.sum()
         return delta + min(1.0, self._dt / self.cfg.anchor_period) * (offset - delta)
 
@@ -338,6 +343,7 @@ class DifferentialIK(LeafSystem):
                          math.cos(self._foot[0, 5]) + math.cos(self._foot[1, 5]))
         targets = IkTargets(com, com_vel, self._foot, self._foot_v, self._hand, u("hands_active") > 0.5, yaw)
         q_new, v = self.ik.step(q, targets)
+        self._solved = True
         # the commanded CoM state for the next tick: integrate the ST's command acceleration
         acc = u("com_acc_command")
         dc_next = dc_cmd + self._dt * acc

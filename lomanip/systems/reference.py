@@ -38,19 +38,18 @@ class ReferenceGenerator(LeafSystem):
         time_only = {self.time_ticket()}
 
         def horizon(name, flat, width):
-            def calc(context, output):
-                k = plan.index(context.get_time())
-                output.get_mutable_value()[:] = flat[width * k : width * (k + n_h + 1)]
-
-            self.DeclareVectorOutputPort(name, width * (n_h + 1), calc, prerequisites_of_calc=time_only)
+            self.DeclareVectorOutputPort(
+                name,
+                width * (n_h + 1),
+                lambda context, output: self._calc_horizon(context, output, flat, width),
+                prerequisites_of_calc=time_only,
+            )
 
         def now(name, array):
             width = 1 if array.ndim == 1 else array.shape[1]
-
-            def calc(context, output):
-                output.get_mutable_value()[:] = array[plan.index(context.get_time())]
-
-            self.DeclareVectorOutputPort(name, width, calc, prerequisites_of_calc=time_only)
+            self.DeclareVectorOutputPort(
+                name, width, lambda context, output: self._calc_now(context, output, array), prerequisites_of_calc=time_only
+            )
 
         horizon("zmp_ref_horizon", self._zmp_flat, 2)
         horizon("kappa_horizon", plan.kappa, 1)
@@ -66,3 +65,10 @@ class ReferenceGenerator(LeafSystem):
         for h in HANDS:
             now(f"{h}_hand_pose", plan.hands[h]["pose"])
             now(f"{h}_hand_wrench", self._hand_wrench[h])
+
+    def _calc_horizon(self, context, output, flat: np.ndarray, width: int) -> None:
+        k = self.plan.index(context.get_time())
+        output.get_mutable_value()[:] = flat[width * k : width * (k + self._n_h + 1)]
+
+    def _calc_now(self, context, output, array: np.ndarray) -> None:
+        output.get_mutable_value()[:] = array[self.plan.index(context.get_time())]

@@ -12,7 +12,8 @@ Subsystems, all discrete at the controller period dt:
 
 Diagram input ports: ``com_desired`` 3, ``com_vel_desired`` 3, ``com_acc_desired`` 3, ``zmp_desired`` 2,
 ``kappa_desired`` 1, ``gamma_desired`` 2 (the PG's outputs), ``com`` 3, ``com_vel`` 3, ``zmp`` 2 (measured),
-``hand_wrenches`` 18 (measured, world; per hand position, moment, force).
+``hand_wrenches`` 18 (measured, world; per hand position, moment, force), ``zmp_command_offset`` 2 (added to z^c:
+an excitation for identifying the ZMP lag; connect zero otherwise).
 Output ports: ``com_target`` c'^d 3, ``com_vel_target`` dc'^d 3, ``dcm_target`` xi'^d 2, ``dcm_error`` xi_bar' 2,
 ``dcm_error_integral`` 2, ``zmp_command`` z^c 2, ``com_acc_command`` ddc^c 3, ``net_wrench`` 6 (moment about the
 world origin, force), ``gamma_measured`` 2, ``kappa_measured`` 1, ``gamma_error`` 2, ``gamma_error_low`` 2,
@@ -37,7 +38,8 @@ KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 
 class ForceErrorFilter(LeafSystem):
     """gamma^a, kappa^a of the measured hand wrenches, gamma_bar^a = gamma^a - gamma^d and its split (17)."""
 
-    SIZES = {"gamma_measured": 2, "kappa_measured": 1, "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2}
+    SIZES = {"gamma_measured": 2, "kappa_measured": 1, "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2,
+             "gamma_error_low_unclamped": 2}
 
     def __init__(self, mass: float, dt: float, split_period: float, limit: float):
         super().__init__()
@@ -58,7 +60,8 @@ class ForceErrorFilter(LeafSystem):
         return kappa, gamma, err, low
 
     def _update(self, context, discrete_state):
-        discrete_state.get_mutable_vector(self._low).get_mutable_value()[:] = self._signals(context)[3]
+        low = self._bundle.Eval(context)[self._layout["gamma_error_low_unclamped"]]
+        discrete_state.get_mutable_vector(self._low).get_mutable_value()[:] = low
 
     def _calc_bundle(self, context, output):
         kappa, gamma, err, low = self._signals(context)
@@ -69,6 +72,7 @@ class ForceErrorFilter(LeafSystem):
         v[3:5] = err
         v[5:7] = np.clip(low, -lim, lim)  # gamma_bar_L
         v[7:9] = np.clip(err - low, -lim, lim)  # gamma_bar_H = gamma_bar - gamma_bar_L, eq. (17)
+        v[9:11] = low  # the filter's state (mc_rtc clamps the outputs, not the filter)
 
 
 class DcmFeedback(LeafSystem):
@@ -88,6 +92,7 @@ class DcmFeedback(LeafSystem):
         "gamma_error_low": 2,
         "gamma_error_high": 2,
         "gamma_error_high_rate": 2,
+        "zmp_command_offset": 2,
     }
     SIZES = {
         "zmp_command": 2,
@@ -146,6 +151,7 @@ class DcmFeedback(LeafSystem):
         z_c = dc.zmp_command(
             u("zmp_desired"), dcm_error, integral, rate, g_high, g_high_rate, kappa, st.zmp_lag_rho, gains
         )  # (26)
+        z_c = z_c + u("zmp_command_offset")  # an excitation for identification (0 in normal runs)
         v = output.get_mutable_value()
         lay = self._layout
         v[lay["zmp_command"]] = z_c
@@ -215,6 +221,7 @@ class DcmStabilizer(Diagram):
             b.ExportInput(fb.GetInputPort(name), name)
         b.ExportInput(fb.GetInputPort("gamma_desired"), "gamma_desired")
         b.ConnectInput("gamma_desired", force.GetInputPort("gamma_desired"))
+        b.ExportInput(fb.GetInputPort("zmp_command_offset"), "zmp_command_offset")
         b.ExportInput(fb.GetInputPort("com"), "com")
         b.ConnectInput("com", net.GetInputPort("com"))
 

@@ -1,0 +1,101 @@
+"""Per-block timing of a closed loop: exclusive wall time of each block's Python callbacks, per controller tick.
+
+``BlockTimer`` wraps the callback methods of the block classes *before* the diagram is built (Drake keeps the bound
+methods it was given at declaration), attributes each call's exclusive time (nested evaluations of upstream blocks are
+subtracted from the caller) to the tick floor(t / dt), and restores the classes on exit.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+
+import numpy as np
+
+from lomanip.systems.diff_ik import DifferentialIK
+from lomanip.systems.estimator import StateEstimator
+from lomanip.systems.filters import DiscreteLowPass
+from lomanip.systems.foot_damping import FootDampingControl
+from lomanip.systems.loads import WrenchLoads
+from lomanip.systems.logger import TickLogger
+from lomanip.systems.pattern_generator import PreviewControlPG
+from lomanip.systems.reference import ReferenceGenerator
+from lomanip.systems.sensors import ForceTorqueSensor
+from lomanip.systems.stabilizer import DcmFeedback, ForceErrorFilter, NetFootWrench
+from lomanip.systems.wrench_qp import WrenchDistributionQP
+
+BLOCKS = {
+    "reference": (ReferenceGenerator, ("_calc_horizon", "_calc_now")),
+    "pattern_generator": (PreviewControlPG, ("_update", "_calc_com", "_calc_com_vel", "_calc_com_acc", "_calc_dcm",
+                                             "_calc_ext_zmp", "_calc_zmp", "_calc_kappa", "_calc_gamma")),
+    "stabilizer": None,  # the sum of its subsystems below
+    "st.hand_filter": (DiscreteLowPass, ("_update", "_calc")),
+    "st.force_error": (ForceErrorFilter, ("_update", "_calc_bundle")),
+    "st.dcm_feedback": (DcmFeedback, ("_update", "_calc_bundle")),
+    "st.net_wrench": (NetFootWrench, ("_calc",)),
+    "wrench_qp": (WrenchDistributionQP, ("_calc_bundle",)),
+    "foot_damping": (FootDampingControl, ("_update", "_calc_pose", "_calc_vel", "_calc_corr")),
+    "diff_ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor")),
+    "estimator": (StateEstimator, ("_calc",)),
+    "ft_sensors": (ForceTorqueSensor, ("_calc",)),
+    "loads": (WrenchLoads, ("_calc",)),
+    "logger": (TickLogger, ("_record",)),
+}
+
+
+class BlockTimer:
+    def __init__(self, dt: float):
+        self.dt = dt
+        self.samples: dict[str, dict[int, float]] = defaultdict(lambda: defaultdict(float))
+        self.calls: dict[str, int] = defaultdict(int)
+        self._stack: list[float] = []
+        self._saved: list[tuple[type, str, object]] = []
+
+    def _wrap(self, block: str, fn):
+        timer = self
+
+        def wrapped(obj, context, *args, **kwargs):
+            timer._stack.append(0.0)
+            t0 = time.perf_counter()
+            try:
+                return fn(obj, context, *args, **kwargs)
+            finally:
+                elapsed = time.perf_counter() - t0
+                child = timer._stack.pop()
+                if timer._stack:
+                    timer._stack[-1] += elapsed
+                tick = int(context.get_time() / timer.dt + 1e-6)
+                timer.samples[block][tick] += elapsed - child
+                timer.calls[block] += 1
+
+        return wrapped
+
+    def __enter__(self):
+        for block, spec in BLOCKS.items():
+            if spec is None:
+                continue
+            cls, methods = spec
+            for m in methods:
+                fn = cls.__dict__[m]
+                self._saved.append((cls, m, fn))
+                setattr(cls, m, self._wrap(block, fn))
+        return self
+
+    def __exit__(self, *exc):
+        for cls, m, fn in reversed(self._saved):
+            setattr(cls, m, fn)
+        self._saved.clear()
+
+    def medians_us(self, ticks: int) -> dict[str, float]:
+        """Median over ``ticks`` controller ticks of each block's exclusive time per tick [us] (0 for idle ticks)."""
+        out = {}
+        for block in BLOCKS:
+            if block == "stabilizer":
+                continue
+            per_tick = np.zeros(ticks)
+            for k, v in self.samples.get(block, {}).items():
+                if 0 <= k < ticks:
+                    per_tick[k] = v
+            out[block] = float(np.median(per_tick) * 1e6)
+        out["stabilizer"] = sum(v for k, v in out.items() if k.startswith("st."))
+        return out

@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""Benchmark: real-time factor of the plant alone and of the closed loop, in one process, and each block's cost.
+
+    python scripts/bench.py [--duration 10] [--repeats 3] [--json FILE]
+
+Same model and contact settings for both: (1) the plant alone, its PD actuators holding the nominal posture; (2) the
+closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_step (1 ms), controller at pg.dt (2 ms).
+Real-time factors are medians over the repeats; the ratio is of the median wall times. A last closed-loop run with
+every block's callbacks timed (lomanip.timing.BlockTimer) gives each block's median exclusive time per controller tick.
+"""
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from lomanip.config import load_scenario, resolve_scenario_path
+from lomanip.diagram import build_closed_loop, build_plant_only
+from lomanip.overrides import apply_overrides
+from lomanip.timing import BlockTimer
+
+
+def plant_only_wall(cfg, duration: float) -> float:
+    diagram, _ = build_plant_only(cfg)
+    sim = Simulator(diagram)
+    sim.Initialize()
+    t0 = time.perf_counter()
+    sim.AdvanceTo(duration)
+    return time.perf_counter() - t0
+
+
+def closed_loop_wall(cfg, duration: float) -> tuple[float, bool]:
+    loop = build_closed_loop(cfg)
+    _, info = loop.simulate(duration)
+    return info["wall_time"], info["fell"]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenario", default="step_in_place")
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--json")
+    args = ap.parse_args(argv)
+    cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), args.set)
+    plant_walls, loop_walls = [], []
+    fell = False
+    for _ in range(args.repeats):  # interleaved, so that machine noise hits both alike
+        plant_walls.append(plant_only_wall(cfg, args.duration))
+        wall, f = closed_loop_wall(cfg, args.duration)
+        loop_walls.append(wall)
+        fell |= f
+    d = args.duration
+    res = {
+        "scenario": args.scenario,
+        "duration_s": d,
+        "plant_time_step_s": cfg.sim.time_step,
+        "controller_period_s": cfg.pg.dt,
+        "contact": cfg.sim.contact,
+        "plant_only_rtf": d / float(np.median(plant_walls)),
+        "closed_loop_rtf": d / float(np.median(loop_walls)),
+        "closed_over_plant_wall_ratio": float(np.median(loop_walls) / np.median(plant_walls)),
+        "closed_loop_fell": fell,
+        "plant_only_walls_s": plant_walls,
+        "closed_loop_walls_s": loop_walls,
+    }
+    ticks = int(round(d / cfg.pg.dt))
+    with BlockTimer(cfg.pg.dt) as timer:
+        loop = build_closed_loop(cfg)
+        loop.simulate(d)
+    res["block_median_us_per_tick"] = timer.medians_us(ticks)
+    res["python_controller_median_us_per_tick"] = sum(v for k, v in res["block_median_us_per_tick"].items()
+                                                      if not k.startswith("st."))
+    print(f"plant only: real-time factor {res['plant_only_rtf']:.2f}; closed loop ({args.scenario}): "
+          f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f}")
+    print("median exclusive time per 2 ms tick [us]:")
+    for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
+        print(f"  {k:20s} {v:7.1f}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(res, fh, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -106,7 +106,11 @@ class FootstepsConfig:
 
 @dataclass
 class PlanConfig:
+    """``hand_force_scale`` multiplies every hand wrench profile (reference and disturbance): the test cases use forces
+    scaled to JVRC-1's weight; 1/0.6 gives the paper's magnitudes."""
+
     com_height: float = 0.825
+    hand_force_scale: float = 1.0
     midpoint: list[float] = field(default_factory=_zeros3)  # initial feet midpoint x, y, yaw_deg
     footsteps: FootstepsConfig = field(default_factory=FootstepsConfig)
     left_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False))
@@ -237,6 +241,25 @@ class RobotConfig:
 
 
 @dataclass
+class WindowConfig:
+    """A time window of a run for the analysis in metrics.json; ``period`` for windows of a periodic disturbance."""
+
+    name: str = ""
+    start: float = 0.0
+    end: float = 0.0
+    period: float = 0.0
+
+
+@dataclass
+class AnalysisConfig:
+    """Windows the scenario's metrics are computed over: ``force_phases`` (steady hand force: ZMP deviation, CoM offset,
+    lateral sway per phase) and ``disturbance_windows`` (one per period of test case 3's sinusoids)."""
+
+    force_phases: list[WindowConfig] = field(default_factory=list)
+    disturbance_windows: list[WindowConfig] = field(default_factory=list)
+
+
+@dataclass
 class ScenarioConfig:
     description: str = ""
     duration: float = 10.0
@@ -248,6 +271,7 @@ class ScenarioConfig:
     damping: FootDampingConfig = field(default_factory=FootDampingConfig)
     ik: IkConfig = field(default_factory=IkConfig)
     sim: SimConfig = field(default_factory=SimConfig)
+    analysis: AnalysisConfig = field(default_factory=AnalysisConfig)
 
 
 # ---------------------------------------------------------------------------------------------------- robot model overlay
@@ -317,6 +341,7 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     _require(r.sole_half_width > 0.0, "robot.sole_half_width", "must be > 0 m", r.sole_half_width)
     p = cfg.plan
     _require(p.com_height > 0.0, "plan.com_height", "must be > 0 m", p.com_height)
+    _require(p.hand_force_scale >= 0.0, "plan.hand_force_scale", "must be >= 0", p.hand_force_scale)
     _vec("plan.midpoint", p.midpoint)
     fs = p.footsteps
     kinds = ("none", "in_place", "walk", "list")
@@ -367,6 +392,11 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     _require(pg.kappa in ("model", "one"), "pg.kappa", "must be 'model' or 'one'", pg.kappa)
     _require(pg.hand_wrenches in ("use", "ignore"), "pg.hand_wrenches", "must be 'use' or 'ignore'", pg.hand_wrenches)
     validate_st(cfg.st)
+    for kind in ("force_phases", "disturbance_windows"):
+        for i, w in enumerate(getattr(cfg.analysis, kind)):
+            q = f"analysis.{kind}[{i}]"
+            _require(0.0 <= w.start < w.end, f"{q}", "needs 0 <= start < end (clipped to the run)", (w.start, w.end))
+            _require(w.period >= 0.0, f"{q}.period", "must be >= 0 s", w.period)
     validate_qp(cfg.qp)
     validate_damping(cfg.damping)
     validate_ik(cfg.ik)

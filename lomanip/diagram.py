@@ -18,7 +18,7 @@ from lomanip.plan import ReferencePlan
 from lomanip.preview import preview_gains
 from lomanip.robot import model_mass
 from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
-from lomanip.systems.loads import WrenchLoads
+from lomanip.systems.loads import WrenchLoads, hand_loads
 from lomanip.systems.logger import TickLogger
 from lomanip.systems.reference import ReferenceGenerator
 
@@ -393,10 +393,24 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
     builder.Connect(S["hands_active"].get_output_port(), S["ik"].GetInputPort("hands_active"))
     builder.Connect(S["ik"].GetOutputPort("desired_state"), plant.get_desired_state_input_port(robot.instance))
 
+    sources = []
     loads = body_loads(cfg, plant, robot)
     if loads:
         S["loads"] = builder.AddNamedSystem("loads", WrenchLoads(loads, cfg.sim.time_step, cfg.duration + 1.0))
-        builder.Connect(S["loads"].get_output_port(), plant.get_applied_spatial_force_input_port())
+        sources.append(S["loads"])
+    hands = hand_loads(plant, robot, cfg.plan)
+    if hands:
+        S["hand_load"] = builder.AddNamedSystem("hand_load", WrenchLoads(hands, cfg.sim.time_step, cfg.duration + 1.0))
+        sources.append(S["hand_load"])
+    if len(sources) == 1:
+        builder.Connect(sources[0].get_output_port(), plant.get_applied_spatial_force_input_port())
+    elif len(sources) > 1:
+        from pydrake.multibody.plant import ExternallyAppliedSpatialForceMultiplexer
+
+        mux = builder.AddNamedSystem("applied_forces", ExternallyAppliedSpatialForceMultiplexer(len(sources)))
+        for i, src in enumerate(sources):
+            builder.Connect(src.get_output_port(), mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
     logger = add_tick_logger(builder, S, channels or channels_for(cfg), dt)
     diagram = builder.Build()
     return ClosedLoop(cfg, diagram, plant, robot, ctrl, plan, S, logger)

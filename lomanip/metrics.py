@@ -97,3 +97,83 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         "wall_time": float(wall),
         "realtime_factor": float(info.get("sim_time", log.time[-1]) / wall) if wall and wall > 0 else float("nan"),
     }
+
+
+def fitted_amplitude(t: np.ndarray, y: np.ndarray, period: float) -> float:
+    """Amplitude of the ``period`` sinusoid in y(t) (least squares with an offset)."""
+    basis = np.stack([np.sin(2 * np.pi * t / period), np.cos(2 * np.pi * t / period), np.ones_like(t)], axis=1)
+    c = np.linalg.lstsq(basis, y, rcond=None)[0]
+    return float(np.hypot(c[0], c[1]))
+
+
+def window_mask(log: Log, start: float, end: float) -> np.ndarray:
+    return (log.time >= start) & (log.time < end)
+
+
+def force_phase_metrics(log: Log, start: float, end: float) -> dict:
+    """ZMP deviation from the reference foot ZMP, CoM offset from the feet midpoint (with the expected -gamma) and
+    the lateral CoM sway amplitude over a window."""
+    m = window_mask(log, start, end)
+    if not m.any():
+        return {}
+    dev = log["est.zmp"][m] - log["ref.zmp_ref"][m]
+    mid = 0.5 * (log["ref.left_foot_pose"][m, :2] + log["ref.right_foot_pose"][m, :2])
+    com = log["est.com"][m, :2]
+    sway = log["est.com"][m, 1] - mid[:, 1]
+    return {
+        "start": start,
+        "end": end,
+        "zmp_x_rms_dev": float(np.sqrt(np.mean(dev[:, 0] ** 2))),
+        "zmp_y_rms_dev": float(np.sqrt(np.mean(dev[:, 1] ** 2))),
+        "zmp_x_peak_dev": float(np.abs(dev[:, 0]).max()),
+        "zmp_y_peak_dev": float(np.abs(dev[:, 1]).max()),
+        "com_offset_x": float(np.mean(com[:, 0] - mid[:, 0])),
+        "expected_com_offset_x": float(np.mean(-log["ref.gamma"][m, 0])),
+        "com_sway_y_amp": float(0.5 * (sway.max() - sway.min())),
+        "kappa_ref": float(np.mean(log["ref.kappa"][m, 0])),
+    }
+
+
+def disturbance_window_metrics(log: Log, start: float, end: float, period: float) -> dict:
+    """Test case 3, per disturbance period: CoM and ZMP errors against the PG (x), and the share of gamma_bar's
+    amplitude carried by its low (CoM strategy) and high (ZMP strategy) parts."""
+    m = window_mask(log, start, end)
+    if not m.any():
+        return {}
+    t = log.time[m]
+    amp = fitted_amplitude(t, log["st.gamma_error"][m, 0], period)
+    out = {
+        "start": start,
+        "end": end,
+        "period": period,
+        "com_err_rms": float(np.sqrt(np.mean((log["est.com"][m, 0] - log["pg.com"][m, 0]) ** 2))),
+        "zmp_err_rms": float(np.sqrt(np.mean((log["est.zmp"][m, 0] - log["pg.zmp"][m, 0]) ** 2))),
+        "dcm_err_rms": float(np.sqrt(np.mean((log["est.dcm"][m, 0] - log["pg.dcm"][m, 0]) ** 2))),
+        "gamma_bar_amplitude": amp,
+        "gamma_L_share": fitted_amplitude(t, log["st.gamma_error_low"][m, 0], period) / amp if amp > 0 else 0.0,
+        "gamma_H_share": fitted_amplitude(t, log["st.gamma_error_high"][m, 0], period) / amp if amp > 0 else 0.0,
+    }
+    return out
+
+
+def analysis_metrics(log: Log, analysis) -> dict:
+    """The windows of a scenario's ``analysis`` section (lomanip.config.AnalysisConfig); the first force phase's
+    numbers are also given at the top level."""
+    out: dict = {}
+    phases = {}
+    for w in analysis.force_phases:
+        phases[w.name or f"{w.start:g}-{w.end:g}"] = force_phase_metrics(log, w.start, min(w.end, log.time[-1] + 1e-9))
+    if phases:
+        out["force_phases"] = phases
+        first = next(iter(phases.values()))
+        for k in ("zmp_x_rms_dev", "zmp_y_rms_dev", "zmp_x_peak_dev", "com_offset_x", "expected_com_offset_x"):
+            if k in first:
+                out[k] = first[k]
+        out["com_sway_y_amp"] = {name: p.get("com_sway_y_amp") for name, p in phases.items()}
+    periods = {}
+    for w in analysis.disturbance_windows:
+        periods[w.name or f"{w.period:g}s"] = disturbance_window_metrics(log, w.start, min(w.end, log.time[-1] + 1e-9),
+                                                                         w.period)
+    if periods:
+        out["disturbance_windows"] = periods
+    return out

@@ -20,24 +20,18 @@ from lomanip.profiles import Level, Sinusoid, WrenchProfile
 HANDS = ("left", "right")
 
 
-def wrench_profile(cfg: WrenchProfileConfig) -> WrenchProfile:
-    """Build a pure WrenchProfile from its config."""
-    return WrenchProfile(
-        levels=tuple(
-            Level(lv.time, lv.ramp, np.asarray(lv.force, float), np.asarray(lv.moment, float)) for lv in cfg.levels
-        ),
-        sinusoids=tuple(
-            Sinusoid(
-                sn.start,
-                sn.period,
-                sn.cycles,
-                np.asarray(sn.force, float),
-                np.asarray(sn.moment, float),
-                math.radians(sn.phase_deg),
-            )
-            for sn in cfg.sinusoids
-        ),
-    )
+def wrench_profile(cfg: WrenchProfileConfig, scale: float = 1.0) -> WrenchProfile:
+    """Build a pure WrenchProfile from its config, forces and moments times ``scale``."""
+    levels = [
+        Level(lv.time, lv.ramp, scale * np.asarray(lv.force, float), scale * np.asarray(lv.moment, float))
+        for lv in cfg.levels
+    ]
+    sinusoids = [
+        Sinusoid(sn.start, sn.period, sn.cycles, scale * np.asarray(sn.force, float),
+                 scale * np.asarray(sn.moment, float), math.radians(sn.phase_deg))
+        for sn in cfg.sinusoids
+    ]
+    return WrenchProfile(levels=tuple(levels), sinusoids=tuple(sinusoids))
 
 
 def footstep_plan(cfg: ScenarioConfig) -> FootstepPlan:
@@ -130,7 +124,9 @@ class ReferencePlan:
         zmp = steps.sample_zmp(times)
         feet = steps.sample_feet(times)
         hands = {
-            h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times, (hand_defaults or {}).get(h), h) for h in HANDS
+            h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times, (hand_defaults or {}).get(h), h,
+                               cfg.plan.hand_force_scale)
+            for h in HANDS
         }
         positions = np.stack([hands[h]["pose"][:, :3] for h in HANDS], axis=1)
         contact = np.stack([hands[h]["contact"] for h in HANDS], axis=1)[..., None]
@@ -169,7 +165,7 @@ class ReferencePlan:
         return out
 
 
-def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: str = "") -> dict:
+def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: str = "", scale: float = 1.0) -> dict:
     n = times.size
     pose = np.zeros((n, 6))
     if default_pose is None and h.contact and h.position is None:
@@ -177,7 +173,7 @@ def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: s
     default = np.zeros(6) if default_pose is None else np.asarray(default_pose, float)
     pose[:, :3] = default[:3] if h.position is None else h.position
     pose[:, 3:] = default[3:] if h.rpy_deg is None else np.radians(h.rpy_deg)
-    force, moment = wrench_profile(h.reference).evaluate(times)
+    force, moment = wrench_profile(h.reference, scale=scale).evaluate(times)
     return {"pose": pose, "force": force, "moment": moment, "contact": np.full(n, bool(h.contact))}
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from lomanip import config as cfgmod
 from lomanip.diagram import ClosedLoop, build_closed_loop
 from lomanip.logs import Log
-from lomanip.metrics import closed_loop_metrics
+from lomanip.metrics import analysis_metrics, closed_loop_metrics
 from lomanip.robot import nominal_configuration
 
 
@@ -33,8 +33,10 @@ def metric_inputs(loop: ClosedLoop) -> dict:
     }
 
 
-def compute_metrics(log: Log, info: dict, inputs: dict) -> dict:
-    return closed_loop_metrics(log, info, inputs["base_offset"], inputs["sole_points"], inputs["final_midpoint"])
+def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConfig) -> dict:
+    m = closed_loop_metrics(log, info, inputs["base_offset"], inputs["sole_points"], inputs["final_midpoint"])
+    m.update(analysis_metrics(log, cfg.analysis))
+    return m
 
 
 def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, progress: bool = False) -> tuple[Log, dict]:
@@ -42,7 +44,7 @@ def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, prog
     log, info = loop.simulate(progress=progress)
     inputs = metric_inputs(loop)
     log.meta["metric_inputs"] = {k: np.asarray(v).tolist() for k, v in inputs.items()}
-    metrics = compute_metrics(log, info, inputs)
+    metrics = compute_metrics(log, info, inputs, cfg)
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)

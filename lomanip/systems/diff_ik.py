@@ -15,10 +15,12 @@ The ``DifferentialIK`` LeafSystem keeps the control robot's configuration as dis
 positions and velocities to the plant's desired-state port (actuator order).
 
 Anchoring: the control robot is integrated open loop, while the real robot stands where its stance feet landed. The
-offset delta (xy) of the measured stance soles from the control robot's stance soles says where the real robot is
-relative to the control robot; every world-frame target that is not a stance sole (CoM, swinging sole, hands) is
-shifted by -delta (low-passed, ``anchor_period``), so that the real robot realises the plan in the world frame and
-small touchdown errors do not accumulate step after step.
+offset delta (xy; z is not anchored: it would follow the soles' contact penetration; low-passed with
+``anchor_period``) of the measured stance soles from the control robot's stance
+soles says where the real robot is relative to the control robot. The world-frame targets are shifted into the
+control robot's frame: CoM and hands by -delta; a swinging sole by -delta too (so that it lands where the plan puts it
+in the world), and a sole keeps the shift it had at touchdown for its whole stance (a stance sole cannot move: changing
+its shift would only squeeze the legs against each other). Small touchdown and slip errors then do not accumulate.
 """
 
 from __future__ import annotations
@@ -284,7 +286,8 @@ class DifferentialIK(LeafSystem):
         self._in["contact_phase"] = self.DeclareVectorInputPort("contact_phase", 2)
         nq, nv = plant.num_positions(), plant.num_velocities()
         self._nq, self._nv = nq, nv
-        x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(2)])
+        # state: q, v, commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts, contact flags
+        x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(3), np.zeros(6), np.ones(2)])
         self._x = self.DeclareDiscreteState(BasicVector(x0))
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         st = {self.discrete_state_ticket(self._x)}
@@ -293,7 +296,7 @@ class DifferentialIK(LeafSystem):
         self.DeclareVectorOutputPort("q", nq, self._calc_q, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("com_command", 6, self._calc_com_cmd, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("task_errors", 6, self._calc_err, prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("anchor_offset", 2, self._calc_anchor, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("anchor_offset", 3, self._calc_anchor, prerequisites_of_calc=st)
         self._foot = np.zeros((2, 6))
         self._foot_v = np.zeros((2, 6))
         self._hand = np.zeros((2, 6))
@@ -303,6 +306,11 @@ class DifferentialIK(LeafSystem):
         nq, nv = self._nq, self._nv
         return x[:nq], x[nq : nq + nv], x[nq + nv : nq + nv + 3], x[nq + nv + 3 : nq + nv + 6]
 
+    def _tail(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(anchor delta (3), per-sole shifts (2, 3), previous contact flags (2)) from the state."""
+        o = self._nq + self._nv + 12
+        return x[o : o + 3], x[o + 3 : o + 9].reshape(2, 3), x[o + 9 : o + 11]
+
     def _anchor(self, context, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
         """Low-passed xy offset of the measured stance soles from the control robot's."""
         if self.cfg.anchor_period <= 0.0:
@@ -310,17 +318,18 @@ class DifferentialIK(LeafSystem):
         contact = self._in["contact_phase"].Eval(context) > 0.5
         if not contact.any() or not self._solved:
             return delta
-        offset = np.zeros(2)
+        offset = np.zeros(3)
         for i, side in enumerate(FEET):
             if contact[i]:  # the control robot's soles as of the last tick's solve (they do not move in stance)
-                offset += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.sole_positions[i, :2]
+                offset[:2] += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.sole_positions[i, :2]
         offset /= contact.sum()
         return delta + min(1.0, self._dt / self.cfg.anchor_period) * (offset - delta)
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._x).get_value()
         q, _, c_cmd, dc_cmd = self._split(x)
-        delta = self._anchor(context, q, x[-2:])
+        delta_prev, shifts_prev, contact_prev = self._tail(x)
+        delta = self._anchor(context, q, delta_prev)
         u = lambda name: self._in[name].Eval(context)  # noqa: E731
         c_t, dc_t = u("com_target"), u("com_vel_target")
         if self.cfg.com_mode == "integrate":
@@ -329,16 +338,17 @@ class DifferentialIK(LeafSystem):
         else:
             com, com_vel = c_t, dc_t
         contact = u("contact_phase") > 0.5
-        com = com.copy()
-        com[:2] -= delta
+        com = com - delta
+        shifts = shifts_prev.copy()
         for i, side in enumerate(FEET):
+            if not contact[i] or contact_prev[i] < 0.5:  # swinging, or touching down now: follow delta
+                shifts[i] = delta
             self._foot[i] = u(f"{side}_foot_pose")
             self._foot_v[i] = u(f"{side}_foot_velocity")
-            if not contact[i]:
-                self._foot[i, :2] -= delta
+            self._foot[i, :3] -= shifts[i]
         for i, side in enumerate(HANDS):
             self._hand[i] = u(f"{side}_hand_pose")
-            self._hand[i, :2] -= delta
+            self._hand[i, :3] -= delta
         yaw = math.atan2(math.sin(self._foot[0, 5]) + math.sin(self._foot[1, 5]),
                          math.cos(self._foot[0, 5]) + math.cos(self._foot[1, 5]))
         targets = IkTargets(com, com_vel, self._foot, self._foot_v, self._hand, u("hands_active") > 0.5, yaw)
@@ -355,7 +365,10 @@ class DifferentialIK(LeafSystem):
         out[nq + nv : nq + nv + 3] = c_next
         out[nq + nv + 3 : nq + nv + 6] = dc_next
         out[nq + nv + 6 : nq + nv + 12] = self.ik.last_errors
-        out[nq + nv + 12 :] = delta
+        o = nq + nv + 12
+        out[o : o + 3] = delta
+        out[o + 3 : o + 9] = shifts.ravel()
+        out[o + 9 : o + 11] = contact
 
     def _calc_desired(self, context, output):
         x = context.get_discrete_state(self._x).get_value()
@@ -377,4 +390,4 @@ class DifferentialIK(LeafSystem):
         output.get_mutable_value()[:] = x[self._nq + self._nv + 6 : self._nq + self._nv + 12]
 
     def _calc_anchor(self, context, output):
-        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[-2:]
+        output.get_mutable_value()[:] = self._tail(context.get_discrete_state(self._x).get_value())[0]

@@ -23,16 +23,23 @@ from lomanip.profiles import WrenchProfile
 
 
 class WrenchLoads(LeafSystem):
-    def __init__(self, loads: list[tuple[object, np.ndarray, WrenchProfile]], time_step: float, duration: float):
-        """``loads``: (Body, p_BoBq_B, profile) triples; profiles sampled every ``time_step`` up to ``duration``."""
+    def __init__(self, loads: list[tuple], time_step: float, duration: float):
+        """``loads``: (Body, p_BoBq_B, profile or list of profiles summed) triples; sampled every ``time_step`` up to
+        ``duration``."""
         super().__init__()
         self._dt = time_step
         n = int(math.ceil(duration / time_step)) + 2
         times = np.arange(n) * time_step
         self._samples = []
         self._forces = []
-        for body, point, profile in loads:
-            f, m = profile.evaluate(times)
+        for body, point, profiles in loads:
+            if isinstance(profiles, WrenchProfile):
+                profiles = [profiles]
+            f, m = np.zeros((n, 3)), np.zeros((n, 3))
+            for profile in profiles:
+                pf, pm = profile.evaluate(times)
+                f += pf
+                m += pm
             self._samples.append((f, m))
             force = ExternallyAppliedSpatialForce()
             force.body_index = body.index()
@@ -56,3 +63,23 @@ class WrenchLoads(LeafSystem):
             force.F_Bq_W = SpatialForce(m, f)
             out.append(force)
         output.set_value(out)
+
+
+def hand_loads(plant, robot, plan_cfg) -> list[tuple]:
+    """The HandLoad of the test cases: for each hand in contact, its reference and disturbance profiles (times
+    ``plan.hand_force_scale``) applied at its gripper point on the wrist sensor link, where the wrist F/T reads them.
+    The ReferenceGenerator knows the reference part only."""
+    from lomanip.plan import wrench_profile
+
+    out = []
+    for side in ("left", "right"):
+        hand = getattr(plan_cfg, f"{side}_hand")
+        if not hand.contact:
+            continue
+        scale = plan_cfg.hand_force_scale
+        profiles = [wrench_profile(hand.reference, scale), wrench_profile(hand.disturbance, scale)]
+        if all(p.is_zero for p in profiles):
+            continue
+        point = np.asarray(robot.model.hands[side].gripper_offset, float)
+        out.append((robot.hand_bodies[side], point, profiles))
+    return out

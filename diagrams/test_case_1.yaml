@@ -1,0 +1,14 @@
+description: "Test case 1 (Figs. 6-7): stepping in place while each hand is pushed backward by 30 N, ramped in over 1 s"
+duration: 12.0
+plan:
+  footsteps: {kind: in_place, num_steps: 10, start_time: 3.0, step_duration: 0.8}
+  left_hand:
+    contact: true
+    reference: {levels: [{time: 1.0, ramp: 1.0, force: [-30.0, 0.0, 0.0]}]}
+  right_hand:
+    contact: true
+    reference: {levels: [{time: 1.0, ramp: 1.0, force: [-30.0, 0.0, 0.0]}]}
+analysis:
+  force_phases:
+    - {name: force, start: 2.5, end: 12.0}
+    - {name: ramp, start: 1.0, end: 3.0}

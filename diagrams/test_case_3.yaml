@@ -1,7 +1,7 @@
 description: "Test case 3 (Fig. 10): test case 1's force plus an unplanned +-18 N sinusoid per hand along x, periods 2, 5, 10 s"
 duration: 34.0
 plan:
-  footsteps: {kind: in_place, num_steps: 38, start_time: 3.0, step_duration: 0.8}
+  footsteps: {kind: in_place, num_steps: 31, start_time: 3.0, step_duration: 1.0, double_support_ratio: 0.2}
   left_hand:
     contact: true
     reference: {levels: [{time: 1.0, ramp: 1.0, force: [-30.0, 0.0, 0.0]}]}

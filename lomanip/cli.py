@@ -1,4 +1,4 @@
-"""Command line: ``lomanip plan|run|list ...``."""
+"""Command line: ``lomanip list|plan|run|plot|compare|diagram ...``."""
 
 from __future__ import annotations
 
@@ -51,6 +51,54 @@ def cmd_run(args) -> int:
     return 0
 
 
+def cmd_plot(args) -> int:
+    from lomanip.plots import plot_run
+
+    for path in plot_run(args.dir):
+        print(path)
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from lomanip.logs import Log
+    from lomanip.plots import plot_compare
+
+    logs = [Log.load(d) for d in args.dirs]
+    labels = args.labels.split(",") if args.labels else [Path(d).name for d in args.dirs]
+    if len(labels) != len(logs):
+        raise ConfigError(f"--labels: {len(labels)} labels for {len(logs)} runs")
+    out = Path(args.out or Path(args.dirs[0]) / f"compare_{'_'.join(Path(d).name for d in args.dirs[1:])}.png")
+    print(plot_compare(logs, labels, out, title=" vs ".join(labels)))
+    return 0
+
+
+def cmd_diagram(args) -> int:
+    """Write the scenario's closed-loop diagram as Graphviz source, and render it when `dot` is installed."""
+    import shutil
+    import subprocess
+
+    from lomanip.diagram import build_closed_loop
+
+    cfg = _load(args.scenario, [], None)
+    loop = build_closed_loop(cfg)
+    out = Path(args.out or "runs/diagrams")
+    out.mkdir(parents=True, exist_ok=True)
+    stem = Path(args.scenario).stem
+    dot_path = out / f"{stem}.dot"
+    dot_path.write_text(loop.diagram.GetGraphvizString(max_depth=args.depth))
+    print(dot_path)
+    dot = shutil.which("dot")
+    if dot is None:
+        print("the `dot` program (Graphviz) is not installed, so only the source was written; to render it: "
+              "apt-get update && apt-get install -y graphviz, then lomanip diagram again (or dot -Tsvg FILE.dot)")
+        return 0
+    for fmt in ("svg", "png"):
+        target = out / f"{stem}.{fmt}"
+        subprocess.run([dot, f"-T{fmt}", str(dot_path), "-o", str(target)], check=True)
+        print(target)
+    return 0
+
+
 def cmd_list(args) -> int:
     for path in sorted(cfgmod.DIAGRAMS_DIR.glob("*.yaml")):
         try:
@@ -79,6 +127,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration", type=float, help="override the duration [s]")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("plot", help="write the figures of a saved run (from its log.npz alone)")
+    p.add_argument("dir", help="a run directory (with log.npz)")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("compare", help="overlay saved runs (e.g. the full method and an ablation) in one figure")
+    p.add_argument("dirs", nargs="+", help="run directories")
+    p.add_argument("--labels", help="comma-separated labels (default: directory names)")
+    p.add_argument("--out", help="output PNG (default: in the first run's directory)")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("diagram", help="write a scenario's Drake diagram as Graphviz (SVG/PNG if `dot` exists)")
+    p.add_argument("scenario", help="scenario name in diagrams/ or a YAML path")
+    p.add_argument("--out", help="output directory (default runs/diagrams)")
+    p.add_argument("--depth", type=int, default=1, help="subsystem nesting depth to draw (default 1)")
+    p.set_defaults(func=cmd_diagram)
 
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
     p.set_defaults(func=cmd_list)

@@ -117,6 +117,86 @@ class PlanConfig:
     right_hand: HandConfig = field(default_factory=lambda: HandConfig(contact=False))
 
 
+# ---------------------------------------------------------------------------------------------------- cart pushing
+@dataclass
+class FloorRegionConfig:
+    """A rectangle of floor (centre xy, size xy) under the cart with the *effective* cart-floor friction
+    coefficient (what the cart feels; the region's own coefficient is derived with Drake's combination rule)."""
+
+    name: str = ""
+    center: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    size: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    friction: float = 0.1
+
+
+@dataclass
+class FrictionChangeConfig:
+    """At ``time``, region ``region``'s effective friction becomes ``friction`` (unexpected friction)."""
+
+    time: float = 0.0
+    region: str = ""
+    friction: float = 0.1
+
+
+@dataclass
+class GraspConfig:
+    """The compliant coupling (LinearBushingRollPitchYaw) of each gripper to the handle."""
+
+    force_stiffness: float = 20000.0
+    force_damping: float = 400.0
+    torque_stiffness: float = 200.0
+    torque_damping: float = 4.0
+
+
+@dataclass
+class CartConfig:
+    """Cart pushing: the cart (models/<model>.yaml) follows ``waypoints`` [t, x, y, yaw_deg] of its origin (min-jerk
+    between waypoints); the feet follow ``follow_distance`` behind it; the planned hand wrenches come from
+    ``expected_friction`` mu m g along the motion, split over the hands, ramped over ``force_ramp`` seconds."""
+
+    enabled: bool = False
+    model: str = "cart"
+    waypoints: list[list[float]] = field(default_factory=list)
+    follow_distance: float = 0.65
+    expected_friction: float = 0.1
+    force_ramp: float = 1.0
+    regions: list[FloorRegionConfig] = field(default_factory=list)
+    friction_changes: list[FrictionChangeConfig] = field(default_factory=list)
+    grasp: GraspConfig = field(default_factory=GraspConfig)
+
+
+@dataclass
+class CartModel:
+    """models/cart.yaml."""
+
+    description: str = ""
+    mass: float = 10.0
+    com: list[float] = field(default_factory=_zeros3)
+    box_size: list[float] = field(default_factory=lambda: [0.85, 0.8, 0.65])
+    box_center: list[float] = field(default_factory=_zeros3)
+    handle_center: list[float] = field(default_factory=_zeros3)
+    handle_length: float = 0.8
+    handle_radius: float = 0.015
+    grasp_points: list[list[float]] = field(default_factory=list)
+    pad_points: list[list[float]] = field(default_factory=list)
+    pad_radius: float = 0.01
+    pad_friction: float = 1.0
+
+
+@dataclass
+class HandImpedanceConfig:
+    """Hand impedance (hand_impedance.py), LocomanipController's values, per axis (angular x y z, linear x y z) in the
+    hand frame: M ddp + D dp + K p = K_f (w_measured - w_reference)."""
+
+    enabled: bool = True
+    mass: list[float] = field(default_factory=lambda: [2.0, 2.0, 2.0, 10.0, 10.0, 10.0])
+    damper: list[float] = field(default_factory=lambda: [200.0, 200.0, 200.0, 1000.0, 1000.0, 1000.0])
+    spring: list[float] = field(default_factory=lambda: [200.0, 200.0, 200.0, 1000.0, 1000.0, 1000.0])
+    wrench_gain: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
+    wrench_filter_period: float = 0.05
+    max_offset: float = 0.1  # m and rad
+
+
 # ---------------------------------------------------------------------------------------------------- controller
 @dataclass
 class PgConfig:
@@ -172,12 +252,13 @@ class FootDampingConfig:
     cop_admittance: float = 0.005  # rad / (N m s)
     max_angular_velocity: float = 0.3  # rad/s
     max_angle: float = 0.2  # rad
-    dfz_admittance: float = 1e-4  # m / (N s)
+    dfz_admittance: float = 5e-4  # m / (N s)
     dfz_damping: float = 0.0  # 1/s
     vdc_frequency: float = 1.0  # 1/s
     max_height_offset: float = 0.04  # m
     wrench_filter_period: float = 0.01  # s, low-pass of the measured foot wrenches
     angle_leak_period: float = 0.3  # s: the ankle corrections relax to 0 with this time constant (0: they do not)
+    release_period: float = 0.05  # s: a lifted foot's corrections fade out with this time constant (0: at once)
 
 
 @dataclass
@@ -224,8 +305,12 @@ class SimConfig:
     discrete_contact_approximation: str = "sap"
     floor_friction: float = 1.0
     foot_friction: float = 1.0
+    foot_contact_stiffness: float = 0.0  # N/m per sole sphere (point contact); 0: Drake's default
+    foot_contact_dissipation: float = 0.0  # s/m, Hunt-Crossley; 0: Drake's default
     fall_tilt_deg: float = 30.0
     fall_height: float = 0.5
+    touchdown_window: float = 0.1  # s: a swing foot this close to its planned touchdown and loaded has landed
+    touchdown_force: float = 30.0  # N
     loads: list[BodyLoadConfig] = field(default_factory=list)
     log: str = "standard"  # 'standard' or 'full' (adds the stabilizer's and IK's internals)
 
@@ -272,6 +357,8 @@ class ScenarioConfig:
     ik: IkConfig = field(default_factory=IkConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     analysis: AnalysisConfig = field(default_factory=AnalysisConfig)
+    cart: CartConfig = field(default_factory=CartConfig)
+    hand_impedance: HandImpedanceConfig = field(default_factory=HandImpedanceConfig)
 
 
 # ---------------------------------------------------------------------------------------------------- robot model overlay
@@ -397,6 +484,8 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
             q = f"analysis.{kind}[{i}]"
             _require(0.0 <= w.start < w.end, f"{q}", "needs 0 <= start < end (clipped to the run)", (w.start, w.end))
             _require(w.period >= 0.0, f"{q}.period", "must be >= 0 s", w.period)
+    validate_cart(cfg.cart)
+    validate_impedance(cfg.hand_impedance)
     validate_qp(cfg.qp)
     validate_damping(cfg.damping)
     validate_ik(cfg.ik)
@@ -408,6 +497,8 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     approx = ("sap", "similar", "lagged")
     _require(s.discrete_contact_approximation in approx, "sim.discrete_contact_approximation",
              f"must be one of {approx} (PD actuators need one of them)", s.discrete_contact_approximation)
+    for name in ("foot_contact_stiffness", "foot_contact_dissipation", "touchdown_window", "touchdown_force"):
+        _require(getattr(s, name) >= 0.0, f"sim.{name}", "must be >= 0 (0: Drake's default)", getattr(s, name))
     for name in ("floor_friction", "foot_friction", "fall_tilt_deg", "fall_height"):
         _require(getattr(s, name) > 0.0, f"sim.{name}", "must be > 0", getattr(s, name))
     _require(s.log in ("standard", "full"), "sim.log", "must be 'standard' or 'full'", s.log)
@@ -428,6 +519,47 @@ def validate_ik(k: IkConfig, prefix: str = "ik") -> None:
              k.velocity_limit_scale)
 
 
+def validate_cart(c: CartConfig, prefix: str = "cart") -> None:
+    if not c.enabled:
+        return
+    _require(len(c.waypoints) >= 2, f"{prefix}.waypoints", "needs at least 2 waypoints [t, x, y, yaw_deg]", c.waypoints)
+    prev = -math.inf
+    for i, w in enumerate(c.waypoints):
+        _vec(f"{prefix}.waypoints[{i}]", w, 4)
+        _require(w[0] > prev, f"{prefix}.waypoints[{i}]", "times must increase", w[0])
+        prev = w[0]
+    _require(c.follow_distance > 0.0, f"{prefix}.follow_distance", "must be > 0 m", c.follow_distance)
+    _require(0.0 <= c.expected_friction <= 2.0, f"{prefix}.expected_friction", "must be in [0, 2]", c.expected_friction)
+    _require(c.force_ramp >= 0.0, f"{prefix}.force_ramp", "must be >= 0 s", c.force_ramp)
+    names = set()
+    for i, r in enumerate(c.regions):
+        q = f"{prefix}.regions[{i}]"
+        _vec(f"{q}.center", r.center, 2)
+        _vec(f"{q}.size", r.size, 2)
+        _require(min(r.size) > 0.0, f"{q}.size", "must be > 0", r.size)
+        _require(0.0 < r.friction < 2.0, f"{q}.friction", "must be in (0, 2)", r.friction)
+        _require(r.name and r.name not in names, f"{q}.name", "must be a unique non-empty name", r.name)
+        names.add(r.name)
+    for i, ch in enumerate(c.friction_changes):
+        q = f"{prefix}.friction_changes[{i}]"
+        _require(ch.region in names, f"{q}.region", f"must name a region of {sorted(names)}", ch.region)
+        _require(0.0 < ch.friction < 2.0, f"{q}.friction", "must be in (0, 2)", ch.friction)
+        _require(ch.time >= 0.0, f"{q}.time", "must be >= 0 s", ch.time)
+    g = c.grasp
+    for name in ("force_stiffness", "force_damping", "torque_stiffness", "torque_damping"):
+        _require(getattr(g, name) >= 0.0, f"{prefix}.grasp.{name}", "must be >= 0", getattr(g, name))
+
+
+def validate_impedance(h: HandImpedanceConfig, prefix: str = "hand_impedance") -> None:
+    for name in ("mass", "damper", "spring", "wrench_gain"):
+        _vec(f"{prefix}.{name}", getattr(h, name), 6)
+    _require(min(h.mass) > 0.0, f"{prefix}.mass", "must be > 0", h.mass)
+    _require(min(h.damper) >= 0.0 and min(h.spring) > 0.0, f"{prefix}.damper/spring", "damper >= 0, spring > 0",
+             (h.damper, h.spring))
+    _require(h.wrench_filter_period >= 0.0, f"{prefix}.wrench_filter_period", "must be >= 0 s", h.wrench_filter_period)
+    _require(h.max_offset > 0.0, f"{prefix}.max_offset", "must be > 0", h.max_offset)
+
+
 def validate_qp(q: WrenchQpConfig, prefix: str = "qp") -> None:
     _require(q.friction > 0.0, f"{prefix}.friction", "must be > 0", q.friction)
     _require(q.min_normal_force >= 0.0, f"{prefix}.min_normal_force", "must be >= 0 N", q.min_normal_force)
@@ -438,7 +570,7 @@ def validate_qp(q: WrenchQpConfig, prefix: str = "qp") -> None:
 
 def validate_damping(d: FootDampingConfig, prefix: str = "damping") -> None:
     for name in ("cop_admittance", "max_angular_velocity", "max_angle", "dfz_admittance", "dfz_damping",
-                 "vdc_frequency", "max_height_offset", "wrench_filter_period", "angle_leak_period"):
+                 "vdc_frequency", "max_height_offset", "wrench_filter_period", "angle_leak_period", "release_period"):
         v = getattr(d, name)
         _require(v >= 0.0 and math.isfinite(v), f"{prefix}.{name}", "must be finite and >= 0", v)
     _require(d.cop_admittance <= 0.1, f"{prefix}.cop_admittance", "must be in [0, 0.1] rad/(N m s)", d.cop_admittance)

@@ -304,6 +304,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
 
     from lomanip.dynamics import omega as lipm_omega
     from lomanip.robot import FEET, HANDS, add_floor, add_jvrc, control_robot, load_robot_model, nominal_configuration
+    from lomanip.systems.contact import TouchdownDetector
     from lomanip.systems.diff_ik import DifferentialIK
     from lomanip.systems.estimator import StateEstimator
     from lomanip.systems.foot_damping import FootDampingControl
@@ -320,7 +321,8 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         contact_model="point" if cfg.sim.contact == "point" else "hydroelastic_with_fallback",
     )
     plant, scene_graph = AddMultibodyPlant(plant_cfg, builder)
-    robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction)
+    robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
+                     stiffness=cfg.sim.foot_contact_stiffness, dissipation=cfg.sim.foot_contact_dissipation)
     add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
     plant.Finalize()
 
@@ -361,11 +363,18 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
 
         S["zmp_offset"] = builder.AddNamedSystem("zmp_offset", TrajectorySource(zmp_offset))
     builder.Connect(S["zmp_offset"].get_output_port(), S["st"].GetInputPort("zmp_command_offset"))
+    S["contact"] = builder.AddNamedSystem(
+        "touchdown", TouchdownDetector(cfg.sim.touchdown_window, cfg.sim.touchdown_force)
+    )
+    for name in ("contact_phase", "swing_remaining"):
+        builder.Connect(S["ref"].GetOutputPort(name), S["contact"].GetInputPort(name))
+    builder.Connect(S["est"].GetOutputPort("foot_forces"), S["contact"].GetInputPort("foot_forces"))
+    contact_port = S["contact"].GetOutputPort("contact_phase")
     S["qp"] = builder.AddNamedSystem("wrench_qp", WrenchDistributionQP(cfg.qp, cfg.robot))
     builder.Connect(S["st"].GetOutputPort("net_wrench"), S["qp"].GetInputPort("net_wrench"))
-    builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["qp"].GetInputPort("contact_phase"))
+    builder.Connect(contact_port, S["qp"].GetInputPort("contact_phase"))
     S["damping"] = builder.AddNamedSystem("foot_damping", FootDampingControl(cfg.damping, dt))
-    builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["damping"].GetInputPort("contact_phase"))
+    builder.Connect(contact_port, S["damping"].GetInputPort("contact_phase"))
     for s in FEET:
         builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_pose"), S["qp"].GetInputPort(f"{s}_foot_pose"))
         builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_pose"), S["damping"].GetInputPort(f"{s}_foot_pose"))
@@ -387,7 +396,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["ik"].GetInputPort(f"{s}_hand_pose"))
     for s in FEET:
         builder.Connect(S["est"].GetOutputPort(f"{s}_sole_pose"), S["ik"].GetInputPort(f"{s}_sole_measured"))
-    builder.Connect(S["ref"].GetOutputPort("contact_phase"), S["ik"].GetInputPort("contact_phase"))
+    builder.Connect(contact_port, S["ik"].GetInputPort("contact_phase"))
     hands_active = [float(getattr(cfg.plan, f"{h}_hand").contact) for h in HANDS]
     S["hands_active"] = builder.AddNamedSystem("hands_active", ConstantVectorSource(hands_active))
     builder.Connect(S["hands_active"].get_output_port(), S["ik"].GetInputPort("hands_active"))
@@ -447,7 +456,8 @@ def build_plant_only(cfg: cfgmod.ScenarioConfig) -> tuple[Diagram, object]:
         ),
         builder,
     )
-    robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction)
+    robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
+                     stiffness=cfg.sim.foot_contact_stiffness, dissipation=cfg.sim.foot_contact_dissipation)
     add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
     plant.Finalize()
     q0 = nominal_configuration(robot)

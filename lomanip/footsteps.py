@@ -256,7 +256,8 @@ class FootstepPlan:
 
     def sample_feet(self, times: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
         """Sole trajectories of both feet at ``times``: for each foot a dict with
-        ``pose`` (N, 6: x, y, z, roll, pitch, yaw), ``velocity`` (N, 6: vx, vy, vz, wx, wy, wz), ``contact`` (N,) bool."""
+        ``pose`` (N, 6: x, y, z, roll, pitch, yaw), ``velocity`` (N, 6: vx, vy, vz, wx, wy, wz), ``contact`` (N,) bool,
+        ``swing_remaining`` (N,) time left in the current swing (0 in contact)."""
         t = np.asarray(times, dtype=float)
         n = t.size
         out = {}
@@ -265,6 +266,7 @@ class FootstepPlan:
             pose = np.zeros((n, 6))
             vel = np.zeros((n, 6))
             contact = np.ones(n, dtype=bool)
+            remaining = np.zeros(n)
             pose[:, 0], pose[:, 1], pose[:, 5] = init[0], init[1], init[2]
             current = init.copy()
             for st in self.steps:
@@ -293,12 +295,13 @@ class FootstepPlan:
                     pose[during, 2] = st.swing_height * zs
                     vel[during, 2] = st.swing_height * dzs / (0.5 * T) * np.where(up, 1.0, -1.0)
                     contact[during] = False
+                    remaining[during] = te - t[during]
                 pose[after, 0], pose[after, 1], pose[after, 5] = target
                 pose[after, 2] = 0.0
                 vel[after] = 0.0
                 current = target
             pose[:, 5] = wrap_angle(pose[:, 5])
-            out[foot] = {"pose": pose, "velocity": vel, "contact": contact}
+            out[foot] = {"pose": pose, "velocity": vel, "contact": contact, "swing_remaining": remaining}
         return out
 
 

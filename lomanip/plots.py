@@ -65,3 +65,135 @@ def plot_plan(log: Log, path: str | Path, title: str = "") -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _config_of(log: Log):
+    from lomanip.config import load_scenario
+
+    return load_scenario(data=log.meta["config"]) if "config" in log.meta else None
+
+
+def _support(ax, t, lo, hi, axis):
+    ax.fill_between(t, lo[:, axis], hi[:, axis], color="0.88", step="mid", label="support region", lw=0)
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_overview(log: Log, path, title: str = "") -> Path:
+    """The panels of the paper's Figs. 7 and 9: hand forces (planned and measured); CoM, ZMP and ext-ZMP in x and y
+    against time with the support region; the DCM error."""
+    t = log.time
+    lo, hi = support_bounds(log)
+    fig, axes = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
+    ax = axes[0]
+    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
+    for h, hand in enumerate(("left", "right")):
+        ls = "-" if h == 0 else "--"
+        for j, (axis, col) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
+            ax.plot(t, log[f"ref.{hand}_hand_wrench"][:, 3 + j], ls, color=col, lw=0.8, alpha=0.5)
+            ax.plot(t, hands[:, h, 6 + j], ls, color=col, lw=1.2, label=f"{hand} f_{axis}")
+    ax.set_ylabel("hand force [N]\n(thin: planned)")
+    ax.legend(loc="upper right", fontsize=7, ncol=3)
+    for i, axis in enumerate("xy"):
+        ax = axes[1 + i]
+        _support(ax, t, lo, hi, i)
+        ax.plot(t, log["ref.zmp_ref"][:, i], "k--", lw=0.8, label="reference ZMP")
+        ax.plot(t, log["ref.ext_zmp_ref"][:, i], color="tab:orange", lw=0.9, label="reference ext-ZMP")
+        ax.plot(t, log["est.zmp"][:, i], color="tab:blue", lw=0.6, label="measured ZMP")
+        ax.plot(t, log["pg.com"][:, i], color="tab:pink", lw=1.0, label="planned CoM")
+        ax.plot(t, log["est.com"][:, i], color="tab:red", lw=1.2, label="measured CoM")
+        ax.set_ylabel(f"{axis} [m]")
+        ax.grid(alpha=0.3)
+    axes[1].legend(loc="lower left", fontsize=7, ncol=3, framealpha=0.9)
+    ax = axes[3]
+    err = log["est.dcm"] - log["pg.dcm"]
+    ax.plot(t, err[:, 0], label="DCM error x")
+    ax.plot(t, err[:, 1], label="DCM error y")
+    ax.set_ylabel("DCM error [m]")
+    ax.set_xlabel("time [s]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
+def plot_gamma_split(log: Log, path, title: str = "") -> Path:
+    """The panels of the paper's Fig. 10: hand force disturbance, gamma_bar with its low (CoM strategy) and high (ZMP
+    strategy) parts, and the CoM / ZMP responses in x."""
+    t = log.time
+    fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
+    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
+    ax = axes[0]
+    ax.plot(t, hands[:, :, 6].sum(axis=1), label="measured sum f_x")
+    ax.plot(t, log["ref.left_hand_wrench"][:, 3] + log["ref.right_hand_wrench"][:, 3], "k--", label="planned sum f_x")
+    ax.set_ylabel("hand force [N]")
+    ax.legend(fontsize=7)
+    ax = axes[1]
+    ax.plot(t, log["st.gamma_error"][:, 0], "k", lw=1.0, label=r"$\bar\gamma^a$")
+    ax.plot(t, log["st.gamma_error_low"][:, 0], color="tab:red", label=r"$\bar\gamma^a_L$ (CoM strategy)")
+    ax.plot(t, log["st.gamma_error_high"][:, 0], color="tab:blue", label=r"$\bar\gamma^a_H$ (ZMP strategy)")
+    ax.set_ylabel("x [m]")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    ax = axes[2]
+    ax.plot(t, log["pg.com"][:, 0], color="tab:pink", label="planned CoM")
+    ax.plot(t, log["est.com"][:, 0], color="tab:red", label="measured CoM")
+    ax.plot(t, log["pg.zmp"][:, 0], "k--", lw=0.8, label="planned ZMP")
+    ax.plot(t, log["est.zmp"][:, 0], color="tab:blue", lw=0.6, label="measured ZMP")
+    ax.set_ylabel("x [m]")
+    ax.set_xlabel("time [s]")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
+def plot_compare(logs: list[Log], labels: list[str], path, title: str = "") -> Path:
+    """Overlay of runs (e.g. full method and an ablation): measured ZMP and CoM in x and y, DCM error."""
+    fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
+    lo, hi = support_bounds(logs[0])
+    for i, axis in enumerate("xy"):
+        _support(axes[i], logs[0].time, lo, hi, i)
+        axes[i].plot(logs[0].time, logs[0]["ref.zmp_ref"][:, i], "k--", lw=0.8, label="reference ZMP")
+    colors = ("tab:blue", "tab:red", "tab:green", "tab:purple")
+    for log, label, col in zip(logs, labels, colors):
+        for i in range(2):
+            axes[i].plot(log.time, log["est.zmp"][:, i], color=col, lw=0.5, alpha=0.8)
+            axes[i].plot(log.time, log["est.com"][:, i], color=col, lw=1.4, label=f"{label}: CoM (thick), ZMP")
+        err = np.linalg.norm(log["est.dcm"] - log["pg.dcm"], axis=1)
+        axes[2].plot(log.time, err, color=col, label=label)
+    for i, axis in enumerate("xy"):
+        axes[i].set_ylabel(f"{axis} [m]")
+        axes[i].grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="lower left")
+    axes[2].set_ylabel("|DCM error| [m]")
+    axes[2].set_xlabel("time [s]")
+    axes[2].legend(fontsize=7)
+    axes[2].grid(alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
+def plot_run(run_dir) -> list[Path]:
+    """Every figure a saved run supports, written next to its log.npz; from the log alone."""
+    run_dir = Path(run_dir)
+    log = Log.load(run_dir)
+    title = log.meta.get("description", "")
+    if log.meta.get("kind") == "planner":
+        return [plot_plan(log, run_dir / "plan.png", title)]
+    out = [plot_overview(log, run_dir / "overview.png", title)]
+    cfg = _config_of(log)
+    if cfg is not None and cfg.analysis.disturbance_windows:
+        out.append(plot_gamma_split(log, run_dir / "gamma_split.png", title))
+    if "cart.pose" in log:
+        from lomanip.cart_plots import plot_cart
+
+        out.append(plot_cart(log, run_dir / "cart.png", title))
+    return out

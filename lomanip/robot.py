@@ -107,7 +107,7 @@ class Jvrc:
 
 
 def add_jvrc(plant, model: RobotModel | None = None, contact: str | None = "point", friction: float = 1.0,
-             gains: bool = True) -> Jvrc:
+             gains: bool = True, stiffness: float | None = None, dissipation: float | None = None) -> Jvrc:
     """Add JVRC-1 to ``plant`` (before Finalize). ``contact``: 'point' (spheres on the soles), 'hydroelastic'
     (a compliant box under each sole) or None (a kinematics-only control plant)."""
     from pydrake.math import RigidTransform, RollPitchYaw
@@ -135,7 +135,7 @@ def add_jvrc(plant, model: RobotModel | None = None, contact: str | None = "poin
         gripper_frames[side] = plant.AddFrame(FixedOffsetFrame(f"{side}_gripper", body.body_frame(), X))
         sensor_joints[f"{side}_hand"] = plant.GetJointByName(f"{hm.body}_JOINT", instance)
     if contact is not None:
-        add_sole_contact(plant, model, foot_bodies, contact, friction)
+        add_sole_contact(plant, model, foot_bodies, contact, friction, stiffness, dissipation)
     joint_names = []
     default_gain = model.pd_gains.get("default", [1e4, 100.0])
     for j in plant.GetJointIndices(instance):
@@ -154,7 +154,8 @@ def add_jvrc(plant, model: RobotModel | None = None, contact: str | None = "poin
                 base_body, joint_names, np.zeros(0), sensor_joints)
 
 
-def add_sole_contact(plant, model: RobotModel, foot_bodies: dict, contact: str, friction: float) -> None:
+def add_sole_contact(plant, model: RobotModel, foot_bodies: dict, contact: str, friction: float,
+                     stiffness: float | None = None, dissipation: float | None = None) -> None:
     from pydrake.geometry import AddCompliantHydroelasticProperties, AddContactMaterial, Box, ProximityProperties, \
         Sphere
     from pydrake.math import RigidTransform
@@ -166,7 +167,8 @@ def add_sole_contact(plant, model: RobotModel, foot_bodies: dict, contact: str, 
         off = np.asarray(model.feet[side].sole_offset, float)
         props = ProximityProperties()
         if contact == "point":
-            AddContactMaterial(dissipation=None, point_stiffness=None, friction=mu, properties=props)
+            AddContactMaterial(dissipation=dissipation or None, point_stiffness=stiffness or None, friction=mu,
+                               properties=props)
             r = model.sole_sphere_radius
             for i, (x, y) in enumerate(model.sole_contact_points):
                 X = RigidTransform(off + np.array([x, y, r]))

@@ -20,3 +20,36 @@ def test_bad_set_fails_with_the_key(tmp_path, capsys):
     assert main(["plan", "plan_demo", "--out", str(tmp_path), "--set", "pg.kappa=2"]) == 2
     assert "pg.kappa: must be 'model' or 'one'" in capsys.readouterr().err
     assert not (tmp_path / "log.npz").exists()
+
+
+def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch):
+    import lomanip.diagram
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["run", "test_case_3", "--out", str(a), "--duration", "2.5", "--quiet"]) == 0
+    assert main(["run", "test_case_3", "--out", str(b), "--duration", "2.5", "--quiet",
+                 "--set", "st.force_error_compensation=false"]) == 0
+    for d in (a, b):
+        assert (d / "metrics.json").stat().st_size > 100 and (d / "config.yaml").exists()
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("plotting must not simulate")
+
+    monkeypatch.setattr(lomanip.diagram, "build_closed_loop", no_simulation)
+    assert main(["plot", str(a)]) == 0
+    for name in ("overview.png", "gamma_split.png"):
+        assert (a / name).stat().st_size > 20_000
+    out = tmp_path / "cmp.png"
+    assert main(["compare", str(a), str(b), "--labels", "on,off", "--out", str(out)]) == 0
+    assert out.stat().st_size > 20_000
+    monkeypatch.undo()
+    assert main(["diagram", "stand", "--out", str(tmp_path / "dia")]) == 0
+    dot = (tmp_path / "dia" / "stand.dot").read_text()
+    assert "stabilizer" in dot and "diff_ik" in dot and "wrench_qp" in dot
+
+
+def test_list_names_every_scenario(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("stand", "step_in_place", "walk", "test_case_1", "test_case_2", "test_case_3", "plan_demo"):
+        assert name in out

@@ -7,7 +7,8 @@ Per foot in contact (its sole frame, measured wrench low-passed):
 - foot force difference control, in double support: the relative height of the feet moves by
   d(z_L - z_R)/dt = -A_dfz ((f_Lz^d - f_Rz^d) - (f_Lz^a - f_Rz^a)) - D_dfz (z_L - z_R): an under-loaded foot is lowered;
   the mean offset decays at ``vdc_frequency`` (vertical drift compensation); offsets bounded by ``max_height_offset``.
-A swinging foot follows its reference untouched and its corrections are reset, so it lands on its reference pose.
+A swinging foot is not damped: it follows its reference, the corrections it carried at lift-off fading out with
+``release_period`` (50 ms; zeroing them at once would jerk the foot off the ground), so it lands on its reference.
 
 Inputs: ``{left,right}_foot_pose`` 6 and ``{left,right}_foot_velocity`` 6 (references, sole frames, xyz-rpy and
 (v, omega) in world), ``contact_phase`` 2, ``{left,right}_foot_wrench_desired`` 6 (sole frame, from the QP),
@@ -53,11 +54,14 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
     new[:4] = np.clip(new[:4], -cfg.max_angle, cfg.max_angle)
     new[4:] = np.clip(new[4:], -cfg.max_height_offset, cfg.max_height_offset)
     for i in range(2):
-        if not contact[i]:
-            new[2 * i : 2 * i + 2] = 0.0
-            new[4 + i] = 0.0
-            rate[2 * i : 2 * i + 2] = 0.0
-            rate[4 + i] = 0.0
+        if not contact[i]:  # a swing foot is not damped; what stance left on it fades out (no jump at lift-off)
+            sl = [2 * i, 2 * i + 1, 4 + i]
+            if cfg.release_period > 0.0:
+                rate[sl] = -corr[sl] / cfg.release_period
+                new[sl] = corr[sl] + dt * rate[sl]
+            else:
+                new[sl] = 0.0
+                rate[sl] = 0.0
     return new, rate
 
 

@@ -9,7 +9,8 @@ Output ports (world frame, SI):
   the ext-ZMP horizon kappa z_ref - gamma (eq. 9) from them, applying its ablation switches;
 - ``zmp_ref`` 2, ``ext_zmp_ref`` 2, ``kappa`` 1, ``gamma`` 2: the same at tick k (planned, from the reference wrenches);
 - ``{left,right}_foot_pose`` 6 (sole frame x, y, z, roll, pitch, yaw), ``{left,right}_foot_velocity`` 6
-  (v, omega), ``contact_phase`` 2 (left, right in contact: 1.0 or 0.0);
+  (v, omega), ``contact_phase`` 2 (left, right in contact: 1.0 or 0.0), ``swing_remaining`` 2 (time left in each
+  foot's swing, 0 in contact);
 - ``{left,right}_hand_pose`` 6, ``{left,right}_hand_wrench`` 6: the planned wrench acting on the robot in world,
   Drake's spatial-force order (moment, force), zero when the hand is not in contact.
 """
@@ -35,6 +36,7 @@ class ReferenceGenerator(LeafSystem):
             w = np.concatenate([plan.hands[h]["moment"], plan.hands[h]["force"]], axis=1)
             self._hand_wrench[h] = w * plan.hands[h]["contact"][:, None]
         self._contact = np.stack([plan.feet[f]["contact"] for f in FEET], axis=1).astype(float)
+        self._remaining = np.stack([plan.feet[f]["swing_remaining"] for f in FEET], axis=1)
         time_only = {self.time_ticket()}
 
         def horizon(name, flat, width):
@@ -62,6 +64,7 @@ class ReferenceGenerator(LeafSystem):
             now(f"{f}_foot_pose", plan.feet[f]["pose"])
             now(f"{f}_foot_velocity", plan.feet[f]["velocity"])
         now("contact_phase", self._contact)
+        now("swing_remaining", self._remaining)
         for h in HANDS:
             now(f"{h}_hand_pose", plan.hands[h]["pose"])
             now(f"{h}_hand_wrench", self._hand_wrench[h])

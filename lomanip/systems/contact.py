@@ -1,0 +1,36 @@
+"""TouchdownDetector: the contact phase the stabilizer acts on.
+
+The plan says when each foot is in contact; a swing foot may touch the ground a little before its planned touchdown
+(tracking errors of millimetres at the end of a slow descent). As BaselineWalkingController does, a swinging foot
+whose planned touchdown is at most ``window`` seconds away and whose sole measures more than ``min_force`` newtons is
+taken as landed: from then on the wrench QP gives it load and foot damping acts on it, instead of the plan pressing an
+"airborne" foot into the floor. Lift-off follows the plan.
+
+Inputs: ``contact_phase`` 2 and ``swing_remaining`` 2 (ReferenceGenerator), ``foot_forces`` 2 (estimator, N).
+Output: ``contact_phase`` 2 (1.0 in contact).
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem
+
+
+class TouchdownDetector(LeafSystem):
+    def __init__(self, window: float = 0.1, min_force: float = 50.0):
+        super().__init__()
+        if window < 0.0 or min_force < 0.0:
+            raise ValueError(f"TouchdownDetector: window and min_force must be >= 0, got {window}, {min_force}")
+        self._window, self._min_force = window, min_force
+        self._planned = self.DeclareVectorInputPort("contact_phase", 2)
+        self._remaining = self.DeclareVectorInputPort("swing_remaining", 2)
+        self._forces = self.DeclareVectorInputPort("foot_forces", 2)
+        self.DeclareVectorOutputPort("contact_phase", 2, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def _calc(self, context, output):
+        planned = self._planned.Eval(context)
+        remaining = self._remaining.Eval(context)
+        forces = self._forces.Eval(context)
+        v = output.get_mutable_value()
+        for i in range(2):
+            early = remaining[i] <= self._window and forces[i] > self._min_force
+            v[i] = 1.0 if planned[i] > 0.5 or early else 0.0

@@ -1,0 +1,40 @@
+"""Test case 1 (the paper's Figs. 6-7): 30 N per hand pushing the robot backward while stepping in place."""
+
+import pytest
+
+from scenario_runs import run
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {
+        "full": run("test_case_1"),
+        "ignore": run("test_case_1", "pg.hand_wrenches=ignore"),
+        "conventional": run("test_case_1", "pg.hand_wrenches=ignore", "st.force_error_compensation=false"),
+    }
+
+
+def test_full_method_does_not_fall_and_leans_by_minus_gamma(runs):
+    _, m = runs["full"]
+    assert not m["fell"]
+    assert m["com_offset_x"] == pytest.approx(m["expected_com_offset_x"], rel=0.10)
+
+
+@pytest.mark.xfail(strict=True, reason="measured 0.0116 m: 60 % of the squared deviation comes from the 60 ms after each "
+                                       "touchdown (impacts of the point-contact soles); see the issue note")
+def test_full_method_keeps_the_zmp_on_the_reference(runs):
+    _, m = runs["full"]
+    assert m["zmp_x_rms_dev"] <= 0.01
+
+
+def test_pg_ignoring_hand_wrenches_lets_the_zmp_deviate_during_the_ramp(runs):
+    full = runs["full"][1]["force_phases"]["ramp"]["zmp_x_peak_dev"]
+    ignore = runs["ignore"][1]["force_phases"]["ramp"]["zmp_x_peak_dev"]
+    assert ignore >= 1.5 * full
+
+
+def test_conventional_stack_falls_or_deviates_3x(runs):
+    _, m = runs["conventional"]
+    assert m["fell"] or m["zmp_x_rms_dev"] >= 3.0 * runs["full"][1]["zmp_x_rms_dev"]

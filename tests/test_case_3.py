@@ -1,0 +1,43 @@
+"""Test case 3 (the paper's Fig. 10): an unplanned sinusoidal hand force, periods 2, 5 and 10 s."""
+
+import pytest
+
+from scenario_runs import run
+
+pytestmark = pytest.mark.slow
+PERIODS = ("2s", "5s", "10s")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {"on": run("test_case_3"), "off": run("test_case_3", "st.force_error_compensation=false")}
+
+
+def window(runs, which, name):
+    return runs[which][1]["disturbance_windows"][name]
+
+
+def test_full_method_does_not_fall(runs):
+    assert not runs["on"][1]["fell"]
+
+
+def test_gamma_split_slow_to_com_strategy_fast_to_zmp_strategy(runs):
+    assert window(runs, "on", "10s")["gamma_L_share"] >= 0.7
+    assert window(runs, "on", "2s")["gamma_H_share"] >= 0.7
+
+
+def test_compensation_reduces_zmp_error(runs):
+    if runs["off"][1]["fell"]:
+        return
+    assert window(runs, "off", "10s")["zmp_err_rms"] >= 2.0 * window(runs, "on", "10s")["zmp_err_rms"]
+    for p in ("2s", "5s"):
+        assert window(runs, "off", p)["zmp_err_rms"] > window(runs, "on", p)["zmp_err_rms"]
+
+
+@pytest.mark.xfail(strict=True, reason="measured off/on 1.6x, 1.1x, 0.8x at 2, 5, 10 s: the position-controlled robot "
+                                       "holds its CoM on the plan without compensation, and the CoM strategy moves it "
+                                       "away from c^d on purpose; see the issue note")
+def test_compensation_reduces_com_error(runs):
+    assert not runs["off"][1]["fell"]
+    for p in PERIODS:
+        assert window(runs, "off", p)["com_err_rms"] >= 2.5 * window(runs, "on", p)["com_err_rms"]

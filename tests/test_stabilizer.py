@@ -229,6 +229,8 @@ def test_force_error_filter_step_response_and_clamp():
     f = np.array([[-40.0, 0, 0], [-40.0, 0, 0]])
     sys.GetInputPort("hand_wrenches").FixValue(ctx, pack_hand_wrenches(p, np.zeros((2, 3)), f))
     sys.GetInputPort("gamma_desired").FixValue(ctx, [-0.05, 0.0])
+    sys.GetInputPort("kappa_desired").FixValue(ctx, [1.0])
+    sys.GetInputPort("zmp_desired").FixValue(ctx, [0.3, -0.1])  # irrelevant while kappa^a = kappa^d
     gamma_a = 2 * 0.9 * -40 / (M * GRAVITY)
     err = gamma_a + 0.05
     np.testing.assert_allclose(sys.GetOutputPort("gamma_measured").Eval(ctx), [gamma_a, 0], rtol=1e-12)
@@ -284,3 +286,24 @@ def test_dcm_feedback_law_for_known_inputs():
         # integral update with anti-windup clamp
         new = sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value()
         np.testing.assert_allclose(new, np.clip([0.004, -0.002] + 0.002 * err, -0.05, 0.05))
+
+
+def test_force_error_does_not_depend_on_the_world_origin():
+    """The same unplanned vertical hand force, with the robot at the origin or 2 m away: the same gamma_bar."""
+    from lomanip.systems.stabilizer import ForceErrorFilter
+
+    out = []
+    for x0 in (0.0, 2.0):
+        sys = ForceErrorFilter(M, 0.002, 1.0, limit=1.0)
+        ctx = sys.CreateDefaultContext()
+        p = np.array([[x0 + 0.3, 0.2, 1.0], [x0 + 0.3, -0.2, 1.0]])
+        planned = np.array([[-10.0, 0, 0], [-10.0, 0, 0]])
+        measured = planned + [0.0, 0.0, 20.0]  # 20 N more upward than planned on each hand
+        sys.GetInputPort("hand_wrenches").FixValue(ctx, pack_hand_wrenches(p, np.zeros((2, 3)), measured))
+        kd, gd = zmp_scale_offset_arrays(M, p, planned, np.zeros((2, 3)), 0.0)
+        sys.GetInputPort("gamma_desired").FixValue(ctx, gd)
+        sys.GetInputPort("kappa_desired").FixValue(ctx, [kd])
+        sys.GetInputPort("zmp_desired").FixValue(ctx, [x0, 0.0])
+        out.append(sys.GetOutputPort("gamma_error").Eval(ctx).copy())
+    np.testing.assert_allclose(out[1], out[0], atol=1e-12)
+    assert out[0][0] == pytest.approx(-2 * 0.3 * 20.0 / (M * GRAVITY), rel=1e-9)  # -p_x f_z about the ZMP

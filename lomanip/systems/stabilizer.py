@@ -36,7 +36,12 @@ KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 
 
 
 class ForceErrorFilter(LeafSystem):
-    """gamma^a, kappa^a of the measured hand wrenches, gamma_bar^a = gamma^a - gamma^d and its split (17)."""
+    """gamma^a, kappa^a of the measured hand wrenches, gamma_bar^a and its split (17).
+
+    The paper takes kappa^a = kappa^d for (14); its gamma_bar = gamma^a - gamma^d then depends on where the world
+    origin is (gamma holds -p_x f_z / zeta). We keep the first-order kappa error at the desired ZMP,
+    gamma_bar^a = (gamma^a - gamma^d) - (kappa^a - kappa^d) z^d, which is the same offset expressed about z^d: the
+    split is the same 2 m from the origin as at it (exact for the paper's case kappa^a = kappa^d)."""
 
     SIZES = {"gamma_measured": 2, "kappa_measured": 1, "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2,
              "gamma_error_low_unclamped": 2}
@@ -46,6 +51,8 @@ class ForceErrorFilter(LeafSystem):
         self._mass, self._dt, self._period, self._limit = mass, dt, split_period, limit
         self._wrench = self.DeclareVectorInputPort("hand_wrenches", 18)
         self._gamma_d = self.DeclareVectorInputPort("gamma_desired", 2)
+        self._kappa_d = self.DeclareVectorInputPort("kappa_desired", 1)
+        self._zmp_d = self.DeclareVectorInputPort("zmp_desired", 2)
         self._low = self.DeclareDiscreteState(2)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         self._layout, self._bundle = declare_bundle(
@@ -55,7 +62,8 @@ class ForceErrorFilter(LeafSystem):
     def _signals(self, context):
         p, n, f = unpack_hand_wrenches(self._wrench.Eval(context))
         kappa, gamma = zmp_scale_offset_arrays(self._mass, p, f, n, 0.0, check=False)  # (3d)-(3f)
-        err = gamma - self._gamma_d.Eval(context)
+        kappa_error = kappa - self._kappa_d.Eval(context)[0]
+        err = gamma - self._gamma_d.Eval(context) - kappa_error * self._zmp_d.Eval(context)
         low = dc.low_pass_step(context.get_discrete_state(self._low).get_value(), err, self._dt, self._period)
         return kappa, gamma, err, low
 
@@ -221,6 +229,8 @@ class DcmStabilizer(Diagram):
             b.ExportInput(fb.GetInputPort(name), name)
         b.ExportInput(fb.GetInputPort("gamma_desired"), "gamma_desired")
         b.ConnectInput("gamma_desired", force.GetInputPort("gamma_desired"))
+        b.ConnectInput("kappa_desired", force.GetInputPort("kappa_desired"))
+        b.ConnectInput("zmp_desired", force.GetInputPort("zmp_desired"))
         b.ExportInput(fb.GetInputPort("zmp_command_offset"), "zmp_command_offset")
         b.ExportInput(fb.GetInputPort("com"), "com")
         b.ConnectInput("com", net.GetInputPort("com"))

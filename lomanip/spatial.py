@@ -33,3 +33,27 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
     pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
     return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector w with exp([w]x) = R."""
+    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
+    angle = math.acos(c)
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-6:
+        return 0.5 * v
+    if angle > math.pi - 1e-4:  # near pi: from the symmetric part
+        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))
+        axis[1] = math.copysign(axis[1], R[0, 1] + R[1, 0]) if axis[0] > 0 else axis[1]
+        axis[2] = math.copysign(axis[2], R[0, 2] + R[2, 0]) if axis[0] > 0 else axis[2]
+        return angle * axis / np.linalg.norm(axis)
+    return angle / (2.0 * math.sin(angle)) * v
+
+
+def rotation_exp(w: np.ndarray) -> np.ndarray:
+    """Rotation matrix exp([w]x) (Rodrigues)."""
+    angle = math.sqrt(float(w @ w))
+    if angle < 1e-12:
+        return np.eye(3)
+    K = skew(np.asarray(w, float) / angle)
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)

@@ -7,8 +7,8 @@ import pytest
 
 from lomanip.config import IkConfig
 from lomanip.robot import FEET, HANDS, control_robot
-from lomanip.spatial import rotation_rpy
-from lomanip.systems.diff_ik import DifferentialIK, IkTargets, WholeBodyIK, integrate_configuration, rotation_log
+from lomanip.spatial import rotation_log, rotation_rpy
+from lomanip.systems.diff_ik import DifferentialIK, IkTargets, WholeBodyIK, integrate_configuration
 
 DT = 0.002
 

@@ -142,16 +142,16 @@ class FrictionChangeConfig:
 class GraspConfig:
     """The compliant coupling (LinearBushingRollPitchYaw) of each gripper to the handle."""
 
-    force_stiffness: float = 20000.0
-    force_damping: float = 400.0
-    torque_stiffness: float = 200.0
-    torque_damping: float = 4.0
+    force_stiffness: float = 3000.0  # N/m (a stiffer coupling turns millimetres of step bobbing into tens of N)
+    force_damping: float = 100.0  # N s/m
+    torque_stiffness: float = 50.0  # N m/rad
+    torque_damping: float = 1.0  # N m s/rad
 
 
 @dataclass
 class CartConfig:
-    """Cart pushing: the cart (models/<model>.yaml) follows ``waypoints`` [t, x, y, yaw_deg] of its origin (min-jerk
-    between waypoints); the feet follow ``follow_distance`` behind it; the planned hand wrenches come from
+    """Cart pushing: the cart (models/<model>.yaml) follows ``waypoints`` [t, x, y, yaw_deg] of its origin (a clamped
+    cubic spline through the waypoints, at rest at both ends); the feet follow ``follow_distance`` behind it; the planned hand wrenches come from
     ``expected_friction`` mu m g along the motion, split over the hands, ramped over ``force_ramp`` seconds."""
 
     enabled: bool = False
@@ -181,6 +181,8 @@ class CartModel:
     pad_points: list[list[float]] = field(default_factory=list)
     pad_radius: float = 0.01
     pad_friction: float = 1.0
+    pad_stiffness: float = 1.0e5  # N/m, point-contact stiffness of pads and regions (series-combined: half per pad)
+    pad_relaxation_time: float = 0.0  # s, SAP dissipation; larger values make the sliding cart hop
 
 
 @dataclass
@@ -626,3 +628,16 @@ def asdict(cfg) -> dict:
 
 def deg(values) -> np.ndarray:
     return np.radians(np.asarray(values, dtype=float))
+
+
+def copy_with_midpoint(cfg: ScenarioConfig, cart_plan) -> ScenarioConfig:
+    """A copy of ``cfg`` whose initial feet midpoint is the one the cart plan starts from."""
+    import copy
+
+    from lomanip.object_plan import follow_midpoint
+
+    out = copy.deepcopy(cfg)
+    traj = cart_plan.trajectory
+    mid = follow_midpoint(traj.pose(traj.start)[0], cfg.cart.follow_distance)
+    out.plan.midpoint = [float(mid[0]), float(mid[1]), math.degrees(mid[2])]
+    return out

@@ -1,0 +1,86 @@
+"""HandImpedanceControl: the hands comply with the error between measured and planned hand wrenches (Fig. 1).
+
+Per hand, in its (reference) hand frame, a second-order impedance on the pose offset p = (rotation vector, position):
+    M ddp + D dp + K p = K_f (w_measured - w_reference),
+with LocomanipController's values (M = 2 / 10, D = 200 / 1000, K = 200 / 1000, K_f = 0 / 1 for angular / linear, the
+measured wrench low-passed with 0.05 s). A steady force error e gives the steady offset K_f e / K: a hand pushed back
+harder than planned gives way. The hand pose command is the reference pose moved by p (integrated semi-implicitly at
+the controller period).
+
+Inputs: ``{left,right}_hand_pose`` 6 (reference, world xyz rpy), ``{left,right}_hand_wrench`` 6 (planned, world,
+moment then force), ``hand_wrenches`` 18 (measured, world: per hand position, moment, force), ``hands_active`` 2.
+Outputs: ``{left,right}_hand_pose_command`` 6, ``offsets`` 12 (p of each hand, hand frame).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from lomanip.config import HandImpedanceConfig, validate_impedance
+from lomanip.dcm_control import low_pass_step
+from lomanip.dynamics import unpack_hand_wrenches
+from lomanip.spatial import rotation_exp, rotation_rpy, rpy_from_rotation
+
+HANDS = ("left", "right")
+
+
+def impedance_step(cfg: HandImpedanceConfig, dt: float, p: np.ndarray, dp: np.ndarray, wrench_error: np.ndarray):
+    """One semi-implicit Euler step of M ddp + D dp + K p = K_f e (6-vectors, angular first). Returns (p, dp)."""
+    M, D, K, Kf = (np.asarray(getattr(cfg, n), float) for n in ("mass", "damper", "spring", "wrench_gain"))
+    ddp = (Kf * wrench_error - D * dp - K * p) / M
+    dp = dp + dt * ddp
+    p = np.clip(p + dt * dp, -cfg.max_offset, cfg.max_offset)
+    return p, dp
+
+
+class HandImpedanceControl(LeafSystem):
+    def __init__(self, cfg: HandImpedanceConfig, dt: float):
+        super().__init__()
+        validate_impedance(cfg)
+        self.cfg, self._dt = cfg, dt
+        self._pose = [self.DeclareVectorInputPort(f"{h}_hand_pose", 6) for h in HANDS]
+        self._ref = [self.DeclareVectorInputPort(f"{h}_hand_wrench", 6) for h in HANDS]
+        self._meas = self.DeclareVectorInputPort("hand_wrenches", 18)
+        self._active = self.DeclareVectorInputPort("hands_active", 2)
+        self._x = self.DeclareDiscreteState(36)  # per hand: p (6), dp (6), filtered measured wrench (6)
+        self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+        prereq = {self.discrete_state_ticket(self._x), self._pose[0].ticket(), self._pose[1].ticket()}
+        for i, h in enumerate(HANDS):
+            self.DeclareVectorOutputPort(f"{h}_hand_pose_command", 6,
+                                         lambda c, o, i=i: self._calc_pose(c, o, i), prerequisites_of_calc=prereq)
+        self.DeclareVectorOutputPort("offsets", 12, self._calc_offsets,
+                                     prerequisites_of_calc={self.discrete_state_ticket(self._x)})
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
+        new = x.copy()
+        _, n_meas, f_meas = unpack_hand_wrenches(self._meas.Eval(context))
+        active = self._active.Eval(context) > 0.5
+        for i in range(2):
+            if not (self.cfg.enabled and active[i]):
+                new[i] = 0.0
+                continue
+            measured = np.concatenate([n_meas[i], f_meas[i]])
+            filt = low_pass_step(x[i, 2], measured, self._dt, self.cfg.wrench_filter_period)
+            R = rotation_rpy(self._pose[i].Eval(context)[3:])
+            err_w = filt - self._ref[i].Eval(context)
+            err = np.concatenate([R.T @ err_w[:3], R.T @ err_w[3:]])  # in the hand frame
+            new[i, 0], new[i, 1] = impedance_step(self.cfg, self._dt, x[i, 0], x[i, 1], err)
+            new[i, 2] = filt
+        discrete_state.get_mutable_vector(self._x).get_mutable_value()[:] = new.ravel()
+
+    def _calc_pose(self, context, output, i):
+        p = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)[i, 0]
+        ref = self._pose[i].Eval(context)
+        v = output.get_mutable_value()
+        if not p.any():
+            v[:] = ref
+            return
+        R = rotation_rpy(ref[3:])
+        v[:3] = ref[:3] + R @ p[3:]
+        v[3:] = rpy_from_rotation(R @ rotation_exp(p[:3]))
+
+    def _calc_offsets(self, context, output):
+        x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
+        output.get_mutable_value()[:] = x[:, 0].ravel()

@@ -15,6 +15,7 @@ import numpy as np
 from lomanip import dynamics
 from lomanip.config import HandConfig, ScenarioConfig, WrenchProfileConfig
 from lomanip.footsteps import FEET, Footstep, FootstepPlan, StepLimits, feet_from_midpoint, step_in_place, walk
+from lomanip.object_plan import CartTrajectory, cart_footsteps, cart_hand_forces, cart_hand_poses
 from lomanip.profiles import Level, Sinusoid, WrenchProfile
 
 HANDS = ("left", "right")
@@ -34,8 +35,18 @@ def wrench_profile(cfg: WrenchProfileConfig, scale: float = 1.0) -> WrenchProfil
     return WrenchProfile(levels=tuple(levels), sinusoids=tuple(sinusoids))
 
 
-def footstep_plan(cfg: ScenarioConfig) -> FootstepPlan:
-    """The FootstepPlan a scenario's ``plan.footsteps`` describes."""
+@dataclass
+class CartPlan:
+    """What the object-driven references need: the cart trajectory, its model and the grippers' orientations in
+    the cart frame at the grasp."""
+
+    trajectory: CartTrajectory
+    model: object
+    grasp_rotations: list
+
+
+def footstep_plan(cfg: ScenarioConfig, cart: CartPlan | None = None) -> FootstepPlan:
+    """The FootstepPlan a scenario's ``plan.footsteps`` describes (following the cart when there is one)."""
     fs = cfg.plan.footsteps
     lim = fs.limits
     limits = StepLimits(
@@ -45,6 +56,9 @@ def footstep_plan(cfg: ScenarioConfig) -> FootstepPlan:
         nominal_width=lim.nominal_width,
         min_width=lim.min_width,
     )
+    if cart is not None:
+        return cart_footsteps(cart.trajectory, cfg.cart.follow_distance, fs.start_time, fs.step_duration,
+                              fs.double_support_ratio, fs.swing_height, limits, fs.zmp_inward_offset)
     mid = np.array([cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2])])
     common = dict(
         duration=fs.step_duration,
@@ -112,22 +126,32 @@ class ReferencePlan:
 
     @classmethod
     def from_config(
-        cls, cfg: ScenarioConfig, mass: float, hand_defaults: dict | None = None, extra_time: float = 1.0
+        cls, cfg: ScenarioConfig, mass: float, hand_defaults: dict | None = None, extra_time: float = 1.0,
+        cart: CartPlan | None = None,
     ) -> "ReferencePlan":
         """``hand_defaults``: hand -> pose (6) used where a hand's position / rpy is not given (the robot's nominal
-        gripper poses); without it such a hand must not be in contact."""
+        gripper poses); without it such a hand must not be in contact. ``cart``: the object-driven references of
+        cart pushing (footsteps following the cart, hands on its handle, wrenches from the expected friction)."""
         dt = cfg.pg.dt
         n_h = int(round(cfg.pg.horizon / dt))
         n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1
         times = np.arange(n) * dt
-        steps = footstep_plan(cfg)
+        steps = footstep_plan(cfg, cart)
         zmp = steps.sample_zmp(times)
         feet = steps.sample_feet(times)
-        hands = {
-            h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times, (hand_defaults or {}).get(h), h,
-                               cfg.plan.hand_force_scale)
-            for h in HANDS
-        }
+        if cart is not None:
+            poses = cart_hand_poses(cart.trajectory, cart.model.grasp_points, cart.grasp_rotations, times)
+            force = cfg.plan.hand_force_scale * cart_hand_forces(
+                cart.trajectory, cfg.cart.expected_friction, cart.model.mass, cfg.cart.force_ramp, times, len(HANDS)
+            )
+            hands = {h: {"pose": poses[i], "force": force, "moment": np.zeros_like(force),
+                         "contact": np.ones(times.size, dtype=bool)} for i, h in enumerate(HANDS)}
+        else:
+            hands = {
+                h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times, (hand_defaults or {}).get(h), h,
+                                   cfg.plan.hand_force_scale)
+                for h in HANDS
+            }
         positions = np.stack([hands[h]["pose"][:, :3] for h in HANDS], axis=1)
         contact = np.stack([hands[h]["contact"] for h in HANDS], axis=1)[..., None]
         forces = np.stack([hands[h]["force"] for h in HANDS], axis=1) * contact

@@ -134,8 +134,9 @@ def add_jvrc(plant, model: RobotModel | None = None, contact: str | None = "poin
         X = RigidTransform(RollPitchYaw(np.radians(hm.gripper_rpy_deg)), np.asarray(hm.gripper_offset, float))
         gripper_frames[side] = plant.AddFrame(FixedOffsetFrame(f"{side}_gripper", body.body_frame(), X))
         sensor_joints[f"{side}_hand"] = plant.GetJointByName(f"{hm.body}_JOINT", instance)
+    sole_ids = []
     if contact is not None:
-        add_sole_contact(plant, model, foot_bodies, contact, friction, stiffness, dissipation)
+        sole_ids = add_sole_contact(plant, model, foot_bodies, contact, friction, stiffness, dissipation)
     joint_names = []
     default_gain = model.pd_gains.get("default", [1e4, 100.0])
     for j in plant.GetJointIndices(instance):
@@ -150,18 +151,22 @@ def add_jvrc(plant, model: RobotModel | None = None, contact: str | None = "poin
         joint_names.append(joint.name())
     torso_frame = plant.GetBodyByName(model.torso, instance).body_frame()
     base_body = plant.GetBodyByName(model.floating_base, instance)
-    return Jvrc(plant, instance, model, sole_frames, gripper_frames, foot_bodies, hand_bodies, torso_frame,
-                base_body, joint_names, np.zeros(0), sensor_joints)
+    robot = Jvrc(plant, instance, model, sole_frames, gripper_frames, foot_bodies, hand_bodies, torso_frame,
+                 base_body, joint_names, np.zeros(0), sensor_joints)
+    robot.sole_geometry_ids = sole_ids
+    return robot
 
 
 def add_sole_contact(plant, model: RobotModel, foot_bodies: dict, contact: str, friction: float,
-                     stiffness: float | None = None, dissipation: float | None = None) -> None:
+                     stiffness: float | None = None, dissipation: float | None = None) -> list:
+    """Register the soles' collision geometry; returns their GeometryIds."""
     from pydrake.geometry import AddCompliantHydroelasticProperties, AddContactMaterial, Box, ProximityProperties, \
         Sphere
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import CoulombFriction
 
     mu = CoulombFriction(friction, friction)
+    ids = []
     for side in FEET:
         body = foot_bodies[side]
         off = np.asarray(model.feet[side].sole_offset, float)
@@ -172,21 +177,22 @@ def add_sole_contact(plant, model: RobotModel, foot_bodies: dict, contact: str, 
             r = model.sole_sphere_radius
             for i, (x, y) in enumerate(model.sole_contact_points):
                 X = RigidTransform(off + np.array([x, y, r]))
-                plant.RegisterCollisionGeometry(body, X, Sphere(r), f"{side}_sole_{i}", props)
+                ids.append(plant.RegisterCollisionGeometry(body, X, Sphere(r), f"{side}_sole_{i}", props))
         elif contact == "hydroelastic":
             size = np.asarray(model.sole_box_size, float)
             AddContactMaterial(dissipation=None, point_stiffness=None, friction=mu, properties=props)
             AddCompliantHydroelasticProperties(resolution_hint=0.02, hydroelastic_modulus=5e6, properties=props)
             props.AddProperty("material", "hunt_crossley_dissipation", 10.0)
             X = RigidTransform(off + np.array([0.0, 0.0, size[2] / 2]))
-            plant.RegisterCollisionGeometry(body, X, Box(*size), f"{side}_sole_box", props)
+            ids.append(plant.RegisterCollisionGeometry(body, X, Box(*size), f"{side}_sole_box", props))
         else:
             raise ValueError(f"robot contact must be 'point' or 'hydroelastic', got {contact!r}")
+    return ids
 
 
 def add_floor(plant, friction: float = 1.0, hydroelastic: bool = False, name: str = "floor",
-              box=(20.0, 20.0, 1.0), center=(0.0, 0.0)) -> None:
-    """A flat floor (a box whose top face is z = 0) welded to the world."""
+              box=(20.0, 20.0, 1.0), center=(0.0, 0.0)):
+    """A flat floor (a box whose top face is z = 0) welded to the world; returns its GeometryId."""
     from pydrake.geometry import AddContactMaterial, AddRigidHydroelasticProperties, Box, ProximityProperties
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import CoulombFriction
@@ -197,7 +203,7 @@ def add_floor(plant, friction: float = 1.0, hydroelastic: bool = False, name: st
     if hydroelastic:
         AddRigidHydroelasticProperties(resolution_hint=0.1, properties=props)
     X = RigidTransform([center[0], center[1], -box[2] / 2])
-    plant.RegisterCollisionGeometry(plant.world_body(), X, Box(*box), name, props)
+    return plant.RegisterCollisionGeometry(plant.world_body(), X, Box(*box), name, props)
 
 
 def nominal_joint_positions(robot: Jvrc) -> dict[str, float]:

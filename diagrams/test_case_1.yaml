@@ -12,3 +12,5 @@ analysis:
   force_phases:
     - {name: force, start: 2.5, end: 12.0}
     - {name: ramp, start: 1.0, end: 3.0}
+# the hands hold a fixed handle: no hand impedance (the loads are applied forces, not an object that moves)
+hand_impedance: {enabled: false}

@@ -18,3 +18,5 @@ analysis:
   force_phases:
     - {name: up, start: 4.0, end: 8.0}
     - {name: down, start: 11.0, end: 15.0}
+# the hands hold a fixed handle: no hand impedance (the loads are applied forces, not an object that moves)
+hand_impedance: {enabled: false}

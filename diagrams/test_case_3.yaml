@@ -26,3 +26,5 @@ analysis:
     - {name: 2s, start: 4.0, end: 10.0, period: 2.0}
     - {name: 5s, start: 10.0, end: 20.0, period: 5.0}
     - {name: 10s, start: 20.0, end: 35.0, period: 10.0}
+# the hands hold a fixed handle: no hand impedance (the loads are applied forces, not an object that moves)
+hand_impedance: {enabled: false}

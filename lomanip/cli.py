@@ -39,7 +39,8 @@ def cmd_plan(args) -> int:
 
 
 def cmd_run(args) -> int:
-    """Simulate a scenario's closed loop and write log.npz, config.yaml and metrics.json."""
+    """Simulate a scenario's closed loop and write log.npz, config.yaml, metrics.json and (unless --no-plot) the
+    figures."""
     from lomanip.runner import run_scenario
 
     cfg = _load(args.scenario, args.set, args.duration)
@@ -48,6 +49,14 @@ def cmd_run(args) -> int:
     status = f"FELL at {metrics['fall_time']:.2f} s ({metrics['fall_reason']})" if metrics["fell"] else "no fall"
     print(f"{Path(args.scenario).stem}: {status}; dcm_error_rms {metrics['dcm_error_rms']:.4f} m, max tilt "
           f"{metrics['max_base_tilt_deg']:.2f} deg, real-time factor {metrics['realtime_factor']:.2f}; wrote {out}")
+    if "cart_final_error_m" in metrics:
+        print(f"cart: final error {metrics['cart_final_error_m']:.4f} m, max tilt {metrics['cart_max_tilt_deg']:.2f} deg, "
+              f"hand force error rms {metrics['hand_force_err_rms']:.2f} N")
+    if not args.no_plot:
+        from lomanip.plots import plot_run
+
+        for path in plot_run(out):
+            print(path)
     return 0
 
 
@@ -126,6 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config field")
     p.add_argument("--duration", type=float, help="override the duration [s]")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-plot", action="store_true", help="do not write the figures")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("plot", help="write the figures of a saved run (from its log.npz alone)")

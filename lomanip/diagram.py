@@ -217,6 +217,9 @@ class ClosedLoop:
     plan: ReferencePlan
     systems: dict
     logger: TickLogger
+    cart: object = None  # lomanip.cart.CartHandles when the scenario pushes a cart
+    scene_graph: object = None
+    cart_plan: object = None
 
     def simulate(self, duration: float | None = None, progress: bool = False) -> tuple[Log, dict]:
         """Run until ``duration`` (default: the scenario's) or a fall (base tilt > sim.fall_tilt_deg or pelvis below
@@ -257,12 +260,26 @@ class ClosedLoop:
         sim.set_monitor(monitor)
         sim.Initialize()
         t0 = _time.perf_counter()
-        sim.AdvanceTo(duration + 0.5 * cfg.pg.dt)
+        end = duration + 0.5 * cfg.pg.dt
+        for change in sorted(cfg.cart.friction_changes if self.cart is not None else [], key=lambda c: c.time):
+            if change.time >= end or fall["fell"]:
+                break
+            sim.AdvanceTo(change.time)
+            self.set_region_friction(root, change.region, change.friction)
+        if not fall["fell"]:
+            sim.AdvanceTo(end)
         wall = _time.perf_counter() - t0
         if bar is not None:
             bar.close()
         info = dict(fall, sim_time=min(root.get_time(), duration), wall_time=wall)
         return collect_log(self.logger, run_meta(cfg, "closed_loop")), info
+
+    def set_region_friction(self, root_context, region: str, effective: float) -> None:
+        """Change a cart floor region's effective friction in a running simulation."""
+        from lomanip.cart import set_region_friction
+
+        sg_context = self.scene_graph.GetMyMutableContextFromRoot(root_context)
+        set_region_friction(self.scene_graph, sg_context, self.cart, region, effective, self.cart_plan.model)
 
 
 # what every run logs (metrics and figures need these) ...
@@ -320,19 +337,34 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         discrete_contact_approximation=cfg.sim.discrete_contact_approximation,
         contact_model="point" if cfg.sim.contact == "point" else "hydroelastic_with_fallback",
     )
+    ctrl = control_robot(model)
+    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
+    w = lipm_omega(cfg.plan.com_height)
+    cart_plan, q_grasp = None, None
+    if cfg.cart.enabled:
+        cart_plan, q_grasp, cart_pose0 = grasp_setup(cfg, ctrl)
+        cfg = cfgmod.copy_with_midpoint(cfg, cart_plan)
+    mid = (cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2]))
+    q0 = nominal_configuration(ctrl, mid) if q_grasp is None else q_grasp
+    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), cart=cart_plan)
+
     plant, scene_graph = AddMultibodyPlant(plant_cfg, builder)
     robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
                      stiffness=cfg.sim.foot_contact_stiffness, dissipation=cfg.sim.foot_contact_dissipation)
-    add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
-    plant.Finalize()
+    floor_id = add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
+    cart = None
+    if cart_plan is not None:
+        from lomanip.cart import add_cart, add_grasp
 
-    ctrl = control_robot(model)
-    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
-    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint))
-    w = lipm_omega(cfg.plan.com_height)
-    mid = (cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2]))
-    q0 = nominal_configuration(ctrl, mid)
+        cart = add_cart(plant, cart_plan.model, cfg.cart)
+        add_grasp(plant, robot, cart, cart_plan.model, cfg.cart.grasp, cart_plan.grasp_rotations)
+    plant.Finalize()
     plant.SetDefaultPositions(robot.instance, q0)
+    if cart is not None:
+        from lomanip.cart import filter_collisions
+
+        filter_collisions(scene_graph, [floor_id], robot.sole_geometry_ids, cart)
+        plant.SetDefaultFloatingBaseBodyPose(cart.body, cart_pose0)
 
     S = {}
     S["ref"] = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
@@ -384,7 +416,9 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         builder.Connect(S["est"].GetOutputPort(f"{s}_foot_wrench_sole"),
                         S["damping"].GetInputPort(f"{s}_foot_wrench_measured"))
     S["ik"] = builder.AddNamedSystem(
-        "diff_ik", DifferentialIK(ctrl, cfg.ik, dt, q0, ctrl.q_nominal, np.array([*plan.ext_zmp[0], plan.com_height]))
+        "diff_ik",
+        DifferentialIK(ctrl, cfg.ik, dt, q0, ctrl.q_nominal if q_grasp is None else q_grasp,
+                       np.array([*plan.ext_zmp[0], plan.com_height])),
     )
     for name in ("com_target", "com_vel_target", "com_acc_command"):
         builder.Connect(S["st"].GetOutputPort(name), S["ik"].GetInputPort(name))
@@ -392,14 +426,31 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         builder.Connect(S["damping"].GetOutputPort(f"{s}_foot_pose_command"), S["ik"].GetInputPort(f"{s}_foot_pose"))
         builder.Connect(S["damping"].GetOutputPort(f"{s}_foot_velocity_command"),
                         S["ik"].GetInputPort(f"{s}_foot_velocity"))
-    for s in HANDS:
-        builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["ik"].GetInputPort(f"{s}_hand_pose"))
     for s in FEET:
         builder.Connect(S["est"].GetOutputPort(f"{s}_sole_pose"), S["ik"].GetInputPort(f"{s}_sole_measured"))
     builder.Connect(contact_port, S["ik"].GetInputPort("contact_phase"))
-    hands_active = [float(getattr(cfg.plan, f"{h}_hand").contact) for h in HANDS]
+    hands_active = [1.0, 1.0] if cart_plan is not None else [float(getattr(cfg.plan, f"{h}_hand").contact) for h in HANDS]
     S["hands_active"] = builder.AddNamedSystem("hands_active", ConstantVectorSource(hands_active))
     builder.Connect(S["hands_active"].get_output_port(), S["ik"].GetInputPort("hands_active"))
+    if cfg.hand_impedance.enabled and any(hands_active):
+        from lomanip.systems.hand_impedance import HandImpedanceControl
+
+        S["impedance"] = builder.AddNamedSystem("hand_impedance", HandImpedanceControl(cfg.hand_impedance, dt))
+        builder.Connect(S["est"].GetOutputPort("hand_wrenches"), S["impedance"].GetInputPort("hand_wrenches"))
+        builder.Connect(S["hands_active"].get_output_port(), S["impedance"].GetInputPort("hands_active"))
+        for s in HANDS:
+            builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["impedance"].GetInputPort(f"{s}_hand_pose"))
+            builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_wrench"), S["impedance"].GetInputPort(f"{s}_hand_wrench"))
+            builder.Connect(S["impedance"].GetOutputPort(f"{s}_hand_pose_command"),
+                            S["ik"].GetInputPort(f"{s}_hand_pose"))
+    else:
+        for s in HANDS:
+            builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["ik"].GetInputPort(f"{s}_hand_pose"))
+    if cart is not None:
+        from lomanip.systems.object_observer import ObjectObserver
+
+        S["cart"] = builder.AddNamedSystem("cart_observer", ObjectObserver())
+        builder.Connect(plant.get_state_output_port(cart.instance), S["cart"].get_input_port())
     builder.Connect(S["ik"].GetOutputPort("desired_state"), plant.get_desired_state_input_port(robot.instance))
 
     sources = []
@@ -420,9 +471,62 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         for i, src in enumerate(sources):
             builder.Connect(src.get_output_port(), mux.get_input_port(i))
         builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
-    logger = add_tick_logger(builder, S, channels or channels_for(cfg), dt)
+    chans = channels or channels_for(cfg)
+    if cart is not None and channels is None:
+        chans = dict(chans, cart=("pose", "velocity"))
+    if "impedance" in S and channels is None:
+        chans = dict(chans, impedance=("offsets",))
+    logger = add_tick_logger(builder, S, chans, dt)
     diagram = builder.Build()
-    return ClosedLoop(cfg, diagram, plant, robot, ctrl, plan, S, logger)
+    return ClosedLoop(cfg, diagram, plant, robot, ctrl, plan, S, logger, cart, scene_graph, cart_plan)
+
+
+def grasp_setup(cfg: cfgmod.ScenarioConfig, ctrl):
+    """Cart pushing at the start: the cart trajectory, the robot's configuration with its grippers on the handle
+    (solved with the whole-body IK on the control robot: feet beside each other ``follow_distance`` behind the cart,
+    CoM over them, grippers at the grasp points keeping their nominal orientation) and the cart's initial pose."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+
+    from lomanip.cart import load_cart_model
+    from lomanip.config import IkConfig
+    from lomanip.object_plan import CartTrajectory, follow_midpoint, yaw_of_deg
+    from lomanip.plan import CartPlan
+    from lomanip.robot import FEET, HANDS, nominal_configuration
+    from lomanip.spatial import rotation_rpy, rpy_from_rotation
+    from lomanip.systems.diff_ik import IkTargets, WholeBodyIK
+
+    model = load_cart_model(cfg.cart.model)
+    traj = CartTrajectory(yaw_of_deg(cfg.cart.waypoints))
+    c0 = traj.pose(traj.start)[0]
+    mid = follow_midpoint(c0, cfg.cart.follow_distance)
+    q = nominal_configuration(ctrl, mid)
+    ik = WholeBodyIK(ctrl, IkConfig(), cfg.pg.dt, q)
+    ik.set_q(q)
+    feet = np.zeros((2, 6))
+    for i, s in enumerate(FEET):
+        p, _ = ik.frame_pose(f"{s}_sole")
+        feet[i, :3], feet[i, 5] = p, mid[2]
+    R_cart = rotation_rpy((0.0, 0.0, c0[2]))
+    hands, rotations = np.zeros((2, 6)), []
+    for i, (s, point) in enumerate(zip(HANDS, model.grasp_points)):
+        _, R = ik.frame_pose(f"{s}_gripper")
+        hands[i, :3] = np.array([c0[0], c0[1], 0.0]) + R_cart @ np.asarray(point, float)
+        hands[i, 3:] = rpy_from_rotation(R)
+        rotations.append(R_cart.T @ R)
+    targets = IkTargets(np.array([mid[0], mid[1], cfg.plan.com_height]), np.zeros(3), feet, np.zeros((2, 6)), hands,
+                        np.array([True, True]), mid[2])
+    for _ in range(600):
+        q, _ = ik.step(q, targets)
+    ik.set_q(q)
+    for i, s in enumerate(HANDS):
+        err = np.linalg.norm(ik.frame_pose(f"{s}_gripper")[0] - hands[i, :3])
+        if err > 2e-3:
+            raise cfgmod.ConfigError(
+                f"cart: the {s} grasp point {hands[i, :3].round(3).tolist()} is out of the {s} hand's reach "
+                f"(closest {err:.3f} m); change cart.follow_distance or the cart model's grasp_points"
+            )
+    X0 = RigidTransform(RollPitchYaw(0.0, 0.0, c0[2]), [c0[0], c0[1], 0.0])
+    return CartPlan(traj, model, rotations), q, X0
 
 
 def body_loads(cfg: cfgmod.ScenarioConfig, plant, robot) -> list:

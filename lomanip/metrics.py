@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from lomanip.dynamics import GRAVITY
 from lomanip.logs import Log
 from lomanip.plan import point_in_convex_hull
 from lomanip.spatial import rotation_rpy
@@ -88,6 +89,8 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         "zmp_in_support_ratio": zmp_in_support_ratio(log, sole_points, settled),
         "zmp_in_planned_support_ratio": zmp_in_support_ratio(log, sole_points, settled, include_loaded=False),
         "dcm_error_rms": rms(dcm_err[settled]),
+        "dcm_error_st_rms": rms(log["st.dcm_error"][settled]),
+        "zmp_error_rms": rms(log["est.zmp"][settled] - log["pg.zmp"][settled]),
         "com_error_rms": rms(com_err[settled]),
         "final_base_error_m": float(np.linalg.norm(base[-1, :2] - planned_base)),
         "final_base_yaw_error_deg": abs(yaw_err),
@@ -176,4 +179,83 @@ def analysis_metrics(log: Log, analysis) -> dict:
                                                                          w.period)
     if periods:
         out["disturbance_windows"] = periods
+    return out
+
+
+def region_of_cart(pose: np.ndarray, pad_points: np.ndarray, regions) -> list:
+    """For each cart pose row (x, y, z, roll, pitch, yaw), the index of the floor region that holds all the pads,
+    or -1 (pads over several regions, or off them)."""
+    c, s = np.cos(pose[:, 5]), np.sin(pose[:, 5])
+    px = pose[:, 0:1] + c[:, None] * pad_points[None, :, 0] - s[:, None] * pad_points[None, :, 1]
+    py = pose[:, 1:2] + s[:, None] * pad_points[None, :, 0] + c[:, None] * pad_points[None, :, 1]
+    out = np.full(pose.shape[0], -1)
+    for i, r in enumerate(regions):
+        half = 0.5 * np.asarray(r.size, float)
+        inside = (np.abs(px - r.center[0]) <= half[0]) & (np.abs(py - r.center[1]) <= half[1])
+        out[(out < 0) & inside.all(axis=1)] = i
+    return out
+
+
+def region_friction_at(times: np.ndarray, region: int, cart_cfg) -> np.ndarray:
+    """The effective friction of region ``region`` over ``times``, with the scenario's friction changes."""
+    mu = np.full(times.size, float(cart_cfg.regions[region].friction))
+    name = cart_cfg.regions[region].name
+    for change in sorted(cart_cfg.friction_changes, key=lambda c: c.time):
+        if change.region == name:
+            mu[times >= change.time] = change.friction
+    return mu
+
+
+def cart_metrics(log: Log, cart_cfg, model, planned_pose, min_speed: float = 0.03) -> dict:
+    """The cart-pushing metrics. ``cart_cfg``: lomanip.config.CartConfig; ``model``: lomanip.config.CartModel;
+    ``planned_pose(t)``: the plan's cart origin (x, y, yaw) at times t (N, 3).
+
+    - ``cart_final_error_m``/``cart_final_yaw_error_deg``: the cart at the end of the log against the plan then;
+    - ``cart_max_tilt_deg``; ``hand_force_err_rms``: RMS over time and hands of |f_measured - f_reference| (N);
+    - ``regions``: in each floor region, over the samples where all pads are on it and the cart slides faster than
+      ``min_speed``, the mean pushing force along the motion (minus the measured hand forces on the robot) against
+      the cart's own dynamics mu N + m a, N = m g plus what the hands press down (the sensor chain check).
+    """
+    pose = log["cart.pose"]
+    t = log.time
+    plan = np.asarray(planned_pose(t[-1:]))[0]
+    yaw_err = math.degrees(math.atan2(math.sin(pose[-1, 5] - plan[2]), math.cos(pose[-1, 5] - plan[2])))
+    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
+    ref = np.stack([log["ref.left_hand_wrench"][:, 3:6], log["ref.right_hand_wrench"][:, 3:6]], axis=1)
+    settled = t >= min(0.5, t[-1])
+    err = hands - ref
+    out = {
+        "cart_final_error_m": float(np.linalg.norm(pose[-1, :2] - plan[:2])),
+        "cart_final_yaw_error_deg": abs(yaw_err),
+        "cart_max_tilt_deg": float(tilt_deg(pose[:, 3:6]).max()),
+        "hand_force_err_rms": float(np.sqrt(np.mean(np.sum(err[settled] ** 2, axis=2)))),
+    }
+    vel = log["cart.velocity"][:, :2]
+    speed = np.linalg.norm(vel, axis=1)
+    acc = np.gradient(vel, t, axis=0)
+    direction = vel / np.maximum(speed, 1e-9)[:, None]
+    push = -np.sum(hands[:, :, :2], axis=1)  # on the cart, world xy
+    which = region_of_cart(pose, np.asarray(model.pad_points, float), cart_cfg.regions)
+    regions = {}
+    for i, r in enumerate(cart_cfg.regions):
+        m = (which == i) & (speed > min_speed)
+        if not m.any():
+            continue
+        mu = region_friction_at(t[m], i, cart_cfg)
+        normal = model.mass * GRAVITY + np.sum(hands[m, :, 2], axis=1)  # the hands press the cart down (or lift it)
+        friction = float(np.mean(mu * normal))
+        inertial = float(np.mean(model.mass * np.sum(acc[m] * direction[m], axis=1)))
+        measured = float(np.mean(np.sum(push[m] * direction[m], axis=1)))
+        expected = friction + inertial
+        regions[r.name] = {
+            "friction": float(np.mean(mu)),
+            "duration": float(np.count_nonzero(m) * (t[1] - t[0])) if t.size > 1 else 0.0,
+            "push_mean": measured,
+            "normal_force": float(np.mean(normal)),
+            "friction_part": friction,
+            "inertial_part": inertial,
+            "expected_push": expected,
+            "push_rel_error": (measured - expected) / expected if expected > 0 else float("nan"),
+        }
+    out["regions"] = regions
     return out

@@ -155,6 +155,63 @@ def plot_gamma_split(log: Log, path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def plot_cart(log: Log, path, title: str = "", cfg=None) -> Path:
+    """The cart-pushing panels (the paper's Figs. 12-13): cart position against its plan (with the floor regions the
+    cart is on), the pushing force along x (planned from the expected friction vs measured, per hand and summed),
+    gamma_bar and its split, and the CoM / ZMP / DCM errors against the PG."""
+    t = log.time
+    fig, axes = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
+    ax = axes[0]
+    pose = log["cart.pose"]
+    if cfg is not None and cfg.cart.waypoints:
+        from lomanip.object_plan import CartTrajectory, yaw_of_deg
+
+        plan = CartTrajectory(yaw_of_deg(cfg.cart.waypoints)).pose(t)
+        ax.plot(t, plan[:, 0], "k--", lw=0.8, label="planned x")
+        ax.plot(t, plan[:, 1], "k:", lw=0.8, label="planned y")
+        lo, hi = min(pose[:, :2].min(), plan[:, :2].min()) - 0.3, max(pose[:, :2].max(), plan[:, :2].max()) + 0.3
+        for r in cfg.cart.regions:
+            for edge in (r.center[0] - r.size[0] / 2, r.center[0] + r.size[0] / 2):
+                if lo < edge < hi:
+                    ax.axhline(edge, color="0.7", lw=0.6)
+            label_at = min(max(r.center[0], lo + 0.1), hi - 0.1)
+            ax.text(t[0], label_at, f" region {r.name}: mu {r.friction:g}", fontsize=7, va="center", color="0.4")
+        ax.set_ylim(lo, hi)
+    ax.plot(t, pose[:, 0], color="tab:red", lw=1.2, label="cart x")
+    ax.plot(t, pose[:, 1], color="tab:green", lw=1.2, label="cart y")
+    ax.set_ylabel("cart origin [m]\n(lines: region edges in x)")
+    ax.legend(loc="lower right", fontsize=7, ncol=4)
+    ax.grid(alpha=0.3)
+    ax = axes[1]
+    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
+    for h, hand in enumerate(("left", "right")):
+        ls = "-" if h == 0 else "--"
+        ax.plot(t, log[f"ref.{hand}_hand_wrench"][:, 3], ls, color="0.4", lw=0.8, label=f"{hand} planned f_x")
+        ax.plot(t, hands[:, h, 6], ls, color="tab:blue", lw=0.8, alpha=0.8, label=f"{hand} measured f_x")
+    ax.plot(t, log["ref.left_hand_wrench"][:, 3] + log["ref.right_hand_wrench"][:, 3], "k", lw=1.2, label="planned sum")
+    ax.plot(t, hands[:, :, 6].sum(axis=1), color="tab:red", lw=1.2, label="measured sum")
+    ax.set_ylabel("hand force on robot, x [N]")
+    ax.legend(loc="lower left", fontsize=7, ncol=3)
+    ax.grid(alpha=0.3)
+    ax = axes[2]
+    ax.plot(t, log["st.gamma_error"][:, 0], "k", lw=1.0, label=r"$\bar\gamma^a_x$")
+    ax.plot(t, log["st.gamma_error_low"][:, 0], color="tab:red", label=r"$\bar\gamma^a_{L,x}$ (CoM strategy)")
+    ax.plot(t, log["st.gamma_error_high"][:, 0], color="tab:blue", label=r"$\bar\gamma^a_{H,x}$ (ZMP strategy)")
+    ax.set_ylabel("gamma error [m]")
+    ax.legend(fontsize=7, ncol=3)
+    ax.grid(alpha=0.3)
+    ax = axes[3]
+    ax.plot(t, log["est.com"][:, 0] - log["pg.com"][:, 0], color="tab:red", label="CoM error x")
+    ax.plot(t, log["est.zmp"][:, 0] - log["pg.zmp"][:, 0], color="tab:blue", lw=0.5, alpha=0.7, label="ZMP error x")
+    ax.plot(t, log["est.dcm"][:, 0] - log["pg.dcm"][:, 0], color="k", lw=1.0, label="DCM error x")
+    ax.set_ylabel("measured - PG [m]")
+    ax.set_xlabel("time [s]")
+    ax.legend(fontsize=7, ncol=3)
+    ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)
+
+
 def plot_compare(logs: list[Log], labels: list[str], path, title: str = "") -> Path:
     """Overlay of runs (e.g. full method and an ablation): measured ZMP and CoM in x and y, DCM error."""
     fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
@@ -193,7 +250,5 @@ def plot_run(run_dir) -> list[Path]:
     if cfg is not None and cfg.analysis.disturbance_windows:
         out.append(plot_gamma_split(log, run_dir / "gamma_split.png", title))
     if "cart.pose" in log:
-        from lomanip.cart_plots import plot_cart
-
-        out.append(plot_cart(log, run_dir / "cart.png", title))
+        out.append(plot_cart(log, run_dir / "cart.png", title, cfg))
     return out

@@ -12,7 +12,7 @@ import numpy as np
 from lomanip import config as cfgmod
 from lomanip.diagram import ClosedLoop, build_closed_loop
 from lomanip.logs import Log
-from lomanip.metrics import analysis_metrics, closed_loop_metrics
+from lomanip.metrics import analysis_metrics, cart_metrics, closed_loop_metrics
 from lomanip.robot import nominal_configuration
 
 
@@ -36,6 +36,12 @@ def metric_inputs(loop: ClosedLoop) -> dict:
 def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConfig) -> dict:
     m = closed_loop_metrics(log, info, inputs["base_offset"], inputs["sole_points"], inputs["final_midpoint"])
     m.update(analysis_metrics(log, cfg.analysis))
+    if cfg.cart.enabled and "cart.pose" in log:
+        from lomanip.cart import load_cart_model
+        from lomanip.object_plan import CartTrajectory, yaw_of_deg
+
+        traj = CartTrajectory(yaw_of_deg(cfg.cart.waypoints))
+        m.update(cart_metrics(log, cfg.cart, load_cart_model(cfg.cart.model), traj.pose))
     return m
 
 

@@ -25,6 +25,15 @@ VARIANTS = {
     ],
     "test_case_2": [("test_case_2", []), ("test_case_2-kappa_one", ["pg.kappa=one"])],
     "test_case_3": [("test_case_3", []), ("test_case_3-no_compensation", ["st.force_error_compensation=false"])],
+    "cart_pushing": [
+        ("cart_pushing", []),
+        ("cart_pushing-no_compensation", ["st.force_error_compensation=false"]),
+        ("cart_pushing-pg_ignores_hands", ["pg.hand_wrenches=ignore"]),
+        ("cart_pushing-both_off", ["pg.hand_wrenches=ignore", "st.force_error_compensation=false"]),
+    ],
+    "cart_pushing_turn": [("cart_pushing_turn", [])],
+    "cart_pushing_high_friction": [("cart_pushing_high_friction", [])],
+    "cart_pushing_friction_change": [("cart_pushing_friction_change", [])],
 }
 
 
@@ -79,6 +88,22 @@ def tables(results: dict) -> str:
     if per:
         lines += ["", "| run | period | CoM err RMS [m] | ZMP err RMS [m] | DCM err RMS [m] | gamma_L share | "
                   "gamma_H share |", "|---|---|---|---|---|---|---|"] + per
+    carts = [(label, m) for label, m in results.items() if "cart_final_error_m" in m]
+    if carts:
+        lines += ["", "| run | fell | base tilt [deg] | cart final err [m] | cart tilt [deg] | hand force err RMS [N] | "
+                  "DCM err RMS vs PG [m] | DCM err RMS vs ST target [m] | ZMP err RMS [m] | real-time factor |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for label, m in carts:
+            fell = f"yes ({m['fall_time']:.2f} s)" if m["fell"] else "no"
+            lines.append(f"| {label} | {fell} | {fmt(m['max_base_tilt_deg'])} | {fmt(m['cart_final_error_m'])} | "
+                         f"{fmt(m['cart_max_tilt_deg'])} | {fmt(m['hand_force_err_rms'])} | {fmt(m['dcm_error_rms'])} | "
+                         f"{fmt(m['dcm_error_st_rms'])} | {fmt(m['zmp_error_rms'])} | {fmt(m['realtime_factor'])} |")
+        lines += ["", "| run | region | mu | sliding time [s] | measured push [N] | mu N + m a [N] | error |",
+                  "|---|---|---|---|---|---|---|"]
+        for label, m in carts:
+            for name, r in m["regions"].items():
+                lines.append(f"| {label} | {name} | {fmt(r['friction'])} | {fmt(r['duration'])} | "
+                             f"{fmt(r['push_mean'])} | {fmt(r['expected_push'])} | {100 * r['push_rel_error']:+.1f} % |")
     return "\n".join(lines)
 
 
@@ -104,6 +129,8 @@ def main(argv=None):
     docs = Path(args.docs)
     docs.mkdir(exist_ok=True)
     for label in results:
+        if "-" in label:  # ablations: figures stay in OUT
+            continue
         for fig in (out / label).glob("*.png"):
             shutil.copy(fig, docs / f"{label}-{fig.name}")
     return 0

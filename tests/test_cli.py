@@ -27,10 +27,12 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
 
     a, b = tmp_path / "a", tmp_path / "b"
     assert main(["run", "test_case_3", "--out", str(a), "--duration", "2.5", "--quiet"]) == 0
-    assert main(["run", "test_case_3", "--out", str(b), "--duration", "2.5", "--quiet",
+    assert main(["run", "test_case_3", "--out", str(b), "--duration", "2.5", "--quiet", "--no-plot",
                  "--set", "st.force_error_compensation=false"]) == 0
     for d in (a, b):
         assert (d / "metrics.json").stat().st_size > 100 and (d / "config.yaml").exists()
+    assert (a / "overview.png").exists() and not (b / "overview.png").exists()  # run plots unless --no-plot
+    (a / "overview.png").unlink()
 
     def no_simulation(*args, **kwargs):
         raise AssertionError("plotting must not simulate")
@@ -51,5 +53,6 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
 def test_list_names_every_scenario(capsys):
     assert main(["list"]) == 0
     out = capsys.readouterr().out
-    for name in ("stand", "step_in_place", "walk", "test_case_1", "test_case_2", "test_case_3", "plan_demo"):
+    for name in ("stand", "step_in_place", "walk", "test_case_1", "test_case_2", "test_case_3", "plan_demo", "cart_pushing",
+                 "cart_pushing_turn", "cart_pushing_high_friction"):
         assert name in out

@@ -1,0 +1,57 @@
+"""Cart pushing (issue 6 acceptance): the three scenarios and the unexpected-friction variant in closed loop."""
+
+import pytest
+
+from scenario_runs import run
+
+pytestmark = pytest.mark.slow
+SCENARIOS = ("cart_pushing", "cart_pushing_turn", "cart_pushing_high_friction", "cart_pushing_friction_change")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {name: run(name) for name in SCENARIOS}
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_pushes_the_cart_along_its_plan_without_falling(runs, name):
+    m = runs[name][1]
+    assert not m["fell"], m["fall_reason"]
+    assert m["max_base_tilt_deg"] <= 5.0
+    assert m["cart_max_tilt_deg"] <= 5.0
+    assert m["cart_final_error_m"] <= 0.05
+    assert m["zmp_in_support_ratio"] >= 0.99
+    assert m["foot_slip_m"] <= 0.01
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_measured_pushing_force_follows_the_floor_friction(runs, name):
+    """In each region (all pads on it, cart sliding) the mean push the wrist sensors measure is the cart's own
+    dynamics mu N + m a within 15 %: the sensor chain is physically right."""
+    regions = runs[name][1]["regions"]
+    assert regions, "the cart never slid with all its pads on one region"
+    for region, r in regions.items():
+        assert r["duration"] >= 0.5, region
+        assert abs(r["push_rel_error"]) <= 0.15, (region, r)
+
+
+def test_push_tracks_the_friction_of_each_region(runs):
+    """cart_pushing crosses 0.10, 0.25, 0.05: the measured push is ordered like the friction, and the expected
+    force (0.10) is what the PG planned, so the force error changes sign between regions b and c."""
+    r = runs["cart_pushing"][1]["regions"]
+    assert r["b"]["push_mean"] > 2.0 * r["a"]["push_mean"] > 3.0 * r["c"]["push_mean"]
+    log = runs["cart_pushing"][0]
+    planned = -(log["ref.left_hand_wrench"][:, 3] + log["ref.right_hand_wrench"][:, 3])
+    assert planned.max() == pytest.approx(0.10 * 10.0 * 9.80665, rel=1e-6)
+
+
+def test_friction_change_at_run_time_reaches_the_hands(runs):
+    import numpy as np
+
+    log, m = runs["cart_pushing_friction_change"]
+    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
+    push = -hands[:, :, 6].sum(axis=1)
+    before = push[(log.time > 6.0) & (log.time < 10.0)].mean()
+    after = push[(log.time > 11.0) & (log.time < 16.0)].mean()
+    assert after / before == pytest.approx(3.0, rel=0.15)
+    assert np.isfinite(m["hand_force_err_rms"]) and m["hand_force_err_rms"] > 5.0

@@ -243,10 +243,14 @@ class ClosedLoop:
 
             bar = tqdm(total=int(round(duration * 10)), unit="0.1 s", desc=cfg.description[:40] or "simulating")
         last = [0]
+        next_check = [0.0]
 
         def monitor(context):
-            X = self.plant.EvalBodyPoseInWorld(plant_ctx, base)
             t = context.get_time()
+            if t < next_check[0]:  # the fall check every FALL_CHECK_PERIOD, not every plant step
+                return EventStatus.DidNothing()
+            next_check[0] = t + FALL_CHECK_PERIOD - 1e-9
+            X = self.plant.EvalBodyPoseInWorld(plant_ctx, base)
             if bar is not None and int(t * 10) > last[0]:
                 bar.update(min(int(t * 10), bar.total) - last[0])
                 last[0] = min(int(t * 10), bar.total)
@@ -281,6 +285,8 @@ class ClosedLoop:
         sg_context = self.scene_graph.GetMyMutableContextFromRoot(root_context)
         set_region_friction(self.scene_graph, sg_context, self.cart, region, effective, self.cart_plan.model)
 
+
+FALL_CHECK_PERIOD = 0.01  # s
 
 # what every run logs (metrics and figures need these) ...
 CLOSED_LOOP_CHANNELS = {

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import osqp
 import scipy.sparse as sp
+from scipy.linalg.lapack import dposv
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -112,7 +113,8 @@ class WholeBodyIK:
             "torso": robot.torso_frame,
         }
         nv = self.nv
-        self._post_rows = np.arange(6, nv)
+        self._diag = np.full(nv, cfg.regularization)
+        self._diag[6:] += cfg.weight_posture
         self._osqp = osqp.OSQP()
         pmask = np.triu(np.ones((nv, nv), dtype=bool))
         rows, cols = np.nonzero(pmask)
@@ -205,14 +207,15 @@ class WholeBodyIK:
         g = WJ.T @ target
         # posture regularisation on the joints
         wp = cfg.weight_posture
-        H[self._post_rows, self._post_rows] += wp + cfg.regularization
-        H[:6, :6] += np.eye(6) * cfg.regularization
+        H.flat[:: self.nv + 1] += self._diag  # posture weight on the joints, regularisation on all
         g[6:] += wp * cfg.gain_posture * (self.q_nominal[7:] - q[7:])
         # bounds over the tick
         lo = np.maximum((self._q_lo - q[7:]) / self.dt, -self._v_max)
         hi = np.minimum((self._q_hi - q[7:]) / self.dt, self._v_max)
         lo = np.minimum(lo, hi)  # a joint already beyond a limit may only move back
-        v = np.linalg.solve(H, g)
+        _, v, info = dposv(H, g)  # H is symmetric positive definite (regularised): Cholesky
+        if info != 0:
+            v = np.linalg.solve(H, g)
         vj = v[6:]
         if self.always_osqp or np.any(vj < lo - 1e-12) or np.any(vj > hi + 1e-12):
             v = self._solve_bounded(H, g, lo, hi, v)

@@ -6,6 +6,8 @@ cart:
   enabled: true
   follow_distance: 0.65
   expected_friction: 0.10
+  # each gripper holds the handle through a LinearBushingRollPitchYaw
+  grasp: {force_stiffness: 3000.0, force_damping: 100.0, torque_stiffness: 50.0, torque_damping: 1.0}
   # [t, x, y, yaw_deg] of the cart origin: accelerate, cruise at ~0.14 m/s, decelerate
   waypoints: [[2.0, 0.65, 0.0, 0.0], [4.0, 0.78, 0.0, 0.0], [17.0, 2.52, 0.0, 0.0], [19.0, 2.65, 0.0, 0.0]]
   regions:

@@ -18,7 +18,7 @@ import scipy.interpolate
 
 from lomanip.dynamics import GRAVITY
 from lomanip.footsteps import Footstep, FootstepPlan, StepLimits, compose_pose, feet_from_midpoint, smoothstep, wrap_angle
-from lomanip.spatial import rotation_rpy
+from lomanip.spatial import rotation_rpy, rpy_from_rotation
 
 
 @dataclass
@@ -105,8 +105,6 @@ def cart_hand_poses(traj: CartTrajectory, grasp_points: np.ndarray, grasp_rotati
                     times: np.ndarray) -> list[np.ndarray]:
     """For each hand, (N, 6) world poses (xyz rpy) of its grasp point on the handle; ``grasp_rotations`` are the
     gripper orientations in the cart frame."""
-    from lomanip.spatial import rpy_from_rotation
-
     poses = traj.pose(times)
     out = []
     for point, R_cg in zip(np.asarray(grasp_points, float), grasp_rotations):

@@ -40,7 +40,7 @@ def plot_plan(log: Log, path: str | Path, title: str = "") -> Path:
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
     for ax_i, axis in enumerate("xy"):
         ax = axes[ax_i]
-        ax.fill_between(t, lo[:, ax_i], hi[:, ax_i], color="0.85", step="mid", label="support region")
+        _support(ax, t, lo, hi, ax_i)
         ax.plot(t, log["ref.zmp_ref"][:, ax_i], "k--", lw=1.0, label="reference ZMP")
         ax.plot(t, log["ref.ext_zmp_ref"][:, ax_i], color="tab:orange", lw=1.0, label="reference ext-ZMP")
         ax.plot(t, log["pg.zmp"][:, ax_i], color="tab:blue", lw=1.0, label="PG ZMP $z^d$")

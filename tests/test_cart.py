@@ -87,13 +87,12 @@ def test_footsteps_follow_the_cart_within_the_step_limits():
     limits = StepLimits()
     plan = cart_footsteps(traj, 0.65, 1.0, 1.0, 0.2, 0.05, limits, 0.02)
     feet = plan.feet_before_step()
-    for i, st in enumerate(plan.steps):  # each step lands the midpoint 0.65 m behind where the cart will be
+    for st in plan.steps:  # each foot lands beside the midpoint 0.65 m behind where the cart will be at touchdown
         if st.end < traj.end:
-            mid = 0.5 * (feet[i + 1]["left"] + feet[i + 1]["right"])
             target = follow_midpoint(traj.pose(st.end)[0], 0.65)
-            other = "right" if st.foot == "left" else "left"
-            assert abs(relative_pose(target, st.pose)[1]) == pytest.approx(limits.nominal_width / 2, abs=1e-9)
-            del mid, other
+            side = 1.0 if st.foot == "left" else -1.0
+            np.testing.assert_allclose(relative_pose(target, st.pose), [0.0, side * limits.nominal_width / 2, 0.0],
+                                       atol=1e-9)
     final = feet[-1]
     np.testing.assert_allclose(0.5 * (final["left"] + final["right"])[:2], [2.0, 0.0], atol=1e-9)
     # the velocity is monotone: the cart never moves backward

@@ -19,6 +19,7 @@ from lomanip.preview import preview_gains
 from lomanip.robot import model_mass
 from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
 from lomanip.systems.loads import WrenchLoads, hand_loads
+from lomanip.systems.bundle import BundleTaps
 from lomanip.systems.logger import TickLogger
 from lomanip.systems.reference import ReferenceGenerator
 
@@ -75,17 +76,25 @@ def build_planner(cfg: cfgmod.ScenarioConfig) -> Planner:
     return Planner(builder.Build(), plan, logger)
 
 
-def add_tick_logger(builder: DiagramBuilder, systems: dict, channels: dict, period: float) -> TickLogger:
-    """One TickLogger recording ``channels`` (system key -> port names) of ``systems`` at the controller period."""
-    sizes, sources = {}, {}
+def add_tick_logger(builder: DiagramBuilder, systems: dict, channels: dict, period: float,
+                    tap: BundleTaps | None = None) -> TickLogger:
+    """One TickLogger recording ``channels`` (system key -> port names) of ``systems`` at the controller period.
+    The signals reach it through one C++ Multiplexer (and bundle taps: pass the builder's ``tap`` if it has one), so
+    a tick costs one Python input Eval."""
+    from pydrake.systems.primitives import Multiplexer
+
+    tap = tap or BundleTaps(builder)
+    sizes, sources = {}, []
     for key, ports in channels.items():
         for port in ports:
-            out = systems[key].GetOutputPort(port)
+            out = tap(systems[key], port)
             sizes[f"{key}.{port}"] = out.size()
-            sources[f"{key}.{port}"] = out
+            sources.append(out)
+    mux = builder.AddNamedSystem("logger_signals", Multiplexer(list(sizes.values())))
+    for i, out in enumerate(sources):
+        builder.Connect(out, mux.get_input_port(i))
     logger = builder.AddNamedSystem("logger", TickLogger(sizes, period))
-    for name, out in sources.items():
-        builder.Connect(out, logger.GetInputPort(name))
+    builder.Connect(mux.get_output_port(0), logger.get_input_port())
     return logger
 
 
@@ -373,6 +382,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         plant.SetDefaultFloatingBaseBodyPose(cart.body, cart_pose0)
 
     S = {}
+    tap = BundleTaps(builder)
     S["ref"] = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
     S["pg"] = make_pg(builder, cfg, plan)
     connect_reference_to_pg(builder, S["ref"], S["pg"])
@@ -385,15 +395,15 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
     S["est"] = builder.AddNamedSystem("estimator", StateEstimator(ctrl, w))
     builder.Connect(plant.get_state_output_port(robot.instance), S["est"].GetInputPort("robot_state"))
     for s in FEET:
-        builder.Connect(S["ft"].GetOutputPort(f"{s}_foot"), S["est"].GetInputPort(f"{s}_foot_ft"))
+        builder.Connect(tap(S["ft"], f"{s}_foot"), S["est"].GetInputPort(f"{s}_foot_ft"))
     for s in HANDS:
-        builder.Connect(S["ft"].GetOutputPort(f"{s}_hand"), S["est"].GetInputPort(f"{s}_hand_ft"))
+        builder.Connect(tap(S["ft"], f"{s}_hand"), S["est"].GetInputPort(f"{s}_hand_ft"))
     S["st"] = builder.AddNamedSystem("stabilizer", DcmStabilizer(cfg.st, dt, mass, w))
     for st_port, pg_port in (("com_desired", "com"), ("com_vel_desired", "com_vel"), ("com_acc_desired", "com_acc"),
                              ("zmp_desired", "zmp"), ("kappa_desired", "kappa"), ("gamma_desired", "gamma")):
-        builder.Connect(S["pg"].GetOutputPort(pg_port), S["st"].GetInputPort(st_port))
+        builder.Connect(tap(S["pg"], pg_port), S["st"].GetInputPort(st_port))
     for name in ("com", "com_vel", "zmp", "hand_wrenches"):
-        builder.Connect(S["est"].GetOutputPort(name), S["st"].GetInputPort(name))
+        builder.Connect(tap(S["est"], name), S["st"].GetInputPort(name))
     if zmp_offset is None:
         S["zmp_offset"] = builder.AddNamedSystem("zmp_offset", ConstantVectorSource(np.zeros(2)))
     else:
@@ -405,21 +415,21 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         "touchdown", TouchdownDetector(cfg.sim.touchdown_window, cfg.sim.touchdown_force)
     )
     for name in ("contact_phase", "swing_remaining"):
-        builder.Connect(S["ref"].GetOutputPort(name), S["contact"].GetInputPort(name))
-    builder.Connect(S["est"].GetOutputPort("foot_forces"), S["contact"].GetInputPort("foot_forces"))
-    contact_port = S["contact"].GetOutputPort("contact_phase")
+        builder.Connect(tap(S["ref"], name), S["contact"].GetInputPort(name))
+    builder.Connect(tap(S["est"], "foot_forces"), S["contact"].GetInputPort("foot_forces"))
+    contact_port = tap(S["contact"], "contact_phase")
     S["qp"] = builder.AddNamedSystem("wrench_qp", WrenchDistributionQP(cfg.qp, cfg.robot))
-    builder.Connect(S["st"].GetOutputPort("net_wrench"), S["qp"].GetInputPort("net_wrench"))
+    builder.Connect(tap(S["st"], "net_wrench"), S["qp"].GetInputPort("net_wrench"))
     builder.Connect(contact_port, S["qp"].GetInputPort("contact_phase"))
     S["damping"] = builder.AddNamedSystem("foot_damping", FootDampingControl(cfg.damping, dt))
     builder.Connect(contact_port, S["damping"].GetInputPort("contact_phase"))
     for s in FEET:
-        builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_pose"), S["qp"].GetInputPort(f"{s}_foot_pose"))
-        builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_pose"), S["damping"].GetInputPort(f"{s}_foot_pose"))
-        builder.Connect(S["ref"].GetOutputPort(f"{s}_foot_velocity"), S["damping"].GetInputPort(f"{s}_foot_velocity"))
-        builder.Connect(S["qp"].GetOutputPort(f"{s}_foot_wrench_sole"),
+        builder.Connect(tap(S["ref"], f"{s}_foot_pose"), S["qp"].GetInputPort(f"{s}_foot_pose"))
+        builder.Connect(tap(S["ref"], f"{s}_foot_pose"), S["damping"].GetInputPort(f"{s}_foot_pose"))
+        builder.Connect(tap(S["ref"], f"{s}_foot_velocity"), S["damping"].GetInputPort(f"{s}_foot_velocity"))
+        builder.Connect(tap(S["qp"], f"{s}_foot_wrench_sole"),
                         S["damping"].GetInputPort(f"{s}_foot_wrench_desired"))
-        builder.Connect(S["est"].GetOutputPort(f"{s}_foot_wrench_sole"),
+        builder.Connect(tap(S["est"], f"{s}_foot_wrench_sole"),
                         S["damping"].GetInputPort(f"{s}_foot_wrench_measured"))
     S["ik"] = builder.AddNamedSystem(
         "diff_ik",
@@ -427,13 +437,13 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
                        np.array([*plan.ext_zmp[0], plan.com_height])),
     )
     for name in ("com_target", "com_vel_target", "com_acc_command"):
-        builder.Connect(S["st"].GetOutputPort(name), S["ik"].GetInputPort(name))
+        builder.Connect(tap(S["st"], name), S["ik"].GetInputPort(name))
     for s in FEET:
-        builder.Connect(S["damping"].GetOutputPort(f"{s}_foot_pose_command"), S["ik"].GetInputPort(f"{s}_foot_pose"))
-        builder.Connect(S["damping"].GetOutputPort(f"{s}_foot_velocity_command"),
+        builder.Connect(tap(S["damping"], f"{s}_foot_pose_command"), S["ik"].GetInputPort(f"{s}_foot_pose"))
+        builder.Connect(tap(S["damping"], f"{s}_foot_velocity_command"),
                         S["ik"].GetInputPort(f"{s}_foot_velocity"))
     for s in FEET:
-        builder.Connect(S["est"].GetOutputPort(f"{s}_sole_pose"), S["ik"].GetInputPort(f"{s}_sole_measured"))
+        builder.Connect(tap(S["est"], f"{s}_sole_pose"), S["ik"].GetInputPort(f"{s}_sole_measured"))
     builder.Connect(contact_port, S["ik"].GetInputPort("contact_phase"))
     hands_active = [1.0, 1.0] if cart_plan is not None else [float(getattr(cfg.plan, f"{h}_hand").contact) for h in HANDS]
     S["hands_active"] = builder.AddNamedSystem("hands_active", ConstantVectorSource(hands_active))
@@ -442,22 +452,22 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         from lomanip.systems.hand_impedance import HandImpedanceControl
 
         S["impedance"] = builder.AddNamedSystem("hand_impedance", HandImpedanceControl(cfg.hand_impedance, dt))
-        builder.Connect(S["est"].GetOutputPort("hand_wrenches"), S["impedance"].GetInputPort("hand_wrenches"))
+        builder.Connect(tap(S["est"], "hand_wrenches"), S["impedance"].GetInputPort("hand_wrenches"))
         builder.Connect(S["hands_active"].get_output_port(), S["impedance"].GetInputPort("hands_active"))
         for s in HANDS:
-            builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["impedance"].GetInputPort(f"{s}_hand_pose"))
-            builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_wrench"), S["impedance"].GetInputPort(f"{s}_hand_wrench"))
-            builder.Connect(S["impedance"].GetOutputPort(f"{s}_hand_pose_command"),
+            builder.Connect(tap(S["ref"], f"{s}_hand_pose"), S["impedance"].GetInputPort(f"{s}_hand_pose"))
+            builder.Connect(tap(S["ref"], f"{s}_hand_wrench"), S["impedance"].GetInputPort(f"{s}_hand_wrench"))
+            builder.Connect(tap(S["impedance"], f"{s}_hand_pose_command"),
                             S["ik"].GetInputPort(f"{s}_hand_pose"))
     else:
         for s in HANDS:
-            builder.Connect(S["ref"].GetOutputPort(f"{s}_hand_pose"), S["ik"].GetInputPort(f"{s}_hand_pose"))
+            builder.Connect(tap(S["ref"], f"{s}_hand_pose"), S["ik"].GetInputPort(f"{s}_hand_pose"))
     if cart is not None:
         from lomanip.systems.object_observer import ObjectObserver
 
         S["cart"] = builder.AddNamedSystem("cart_observer", ObjectObserver())
         builder.Connect(plant.get_state_output_port(cart.instance), S["cart"].get_input_port())
-    builder.Connect(S["ik"].GetOutputPort("desired_state"), plant.get_desired_state_input_port(robot.instance))
+    builder.Connect(tap(S["ik"], "desired_state"), plant.get_desired_state_input_port(robot.instance))
 
     sources = []
     loads = body_loads(cfg, plant, robot)
@@ -482,7 +492,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         chans = dict(chans, cart=("pose", "velocity"))
     if "impedance" in S and channels is None:
         chans = dict(chans, impedance=("offsets",))
-    logger = add_tick_logger(builder, S, chans, dt)
+    logger = add_tick_logger(builder, S, chans, dt, tap)
     diagram = builder.Build()
     return ClosedLoop(cfg, diagram, plant, robot, ctrl, plan, S, logger, cart, scene_graph, cart_plan)
 

@@ -35,19 +35,44 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
 
 
+def _log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> np.ndarray:
+    """Rotation vector of the rotation matrix with these entries (row-major), in float arithmetic."""
+    c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    angle = math.acos(c)
+    vx, vy, vz = r21 - r12, r02 - r20, r10 - r01
+    if angle < 1e-6:
+        return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
+    if angle > math.pi - 1e-4:  # near pi: the axis from the symmetric part
+        ax = math.sqrt(max(0.5 * (r00 + 1.0), 0.0))
+        ay = math.sqrt(max(0.5 * (r11 + 1.0), 0.0))
+        az = math.sqrt(max(0.5 * (r22 + 1.0), 0.0))
+        if ax > 0.0:
+            ay = math.copysign(ay, r01 + r10)
+            az = math.copysign(az, r02 + r20)
+        s = angle / math.sqrt(ax * ax + ay * ay + az * az)
+        return np.array([s * ax, s * ay, s * az])
+    s = angle / (2.0 * math.sin(angle))
+    return np.array([s * vx, s * vy, s * vz])
+
+
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector w with exp([w]x) = R."""
-    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
-    angle = math.acos(c)
-    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-6:
-        return 0.5 * v
-    if angle > math.pi - 1e-4:  # near pi: from the symmetric part
-        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) / 2.0, 0.0))
-        axis[1] = math.copysign(axis[1], R[0, 1] + R[1, 0]) if axis[0] > 0 else axis[1]
-        axis[2] = math.copysign(axis[2], R[0, 2] + R[2, 0]) if axis[0] > 0 else axis[2]
-        return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * math.sin(angle)) * v
+    return _log_entries(*np.asarray(R, dtype=float).ravel().tolist())
+
+
+def orientation_error(rpy, R: np.ndarray) -> np.ndarray:
+    """Rotation vector of R_t R^T with R_t = rotation_rpy(rpy): the world-frame rotation taking R to the target
+    (what ``rotation_log(rotation_rpy(rpy) @ R.T)`` gives, in float arithmetic: a few microseconds)."""
+    r, p, y = rpy
+    cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    t = (
+        (cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr),
+        (sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr),
+        (-sp_, cp * sr, cp * cr),
+    )
+    m = R.tolist()
+    e = [t[i][0] * m[j][0] + t[i][1] * m[j][1] + t[i][2] * m[j][2] for i in range(3) for j in range(3)]
+    return _log_entries(*e)
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:

@@ -14,7 +14,6 @@ import numpy as np
 
 from lomanip.systems.diff_ik import DifferentialIK
 from lomanip.systems.estimator import StateEstimator
-from lomanip.systems.filters import DiscreteLowPass
 from lomanip.systems.foot_damping import FootDampingControl
 from lomanip.systems.loads import WrenchLoads
 from lomanip.systems.logger import TickLogger
@@ -26,15 +25,13 @@ from lomanip.systems.wrench_qp import WrenchDistributionQP
 
 BLOCKS = {
     "reference": (ReferenceGenerator, ("_calc_horizon", "_calc_now")),
-    "pattern_generator": (PreviewControlPG, ("_update", "_calc_com", "_calc_com_vel", "_calc_com_acc", "_calc_dcm",
-                                             "_calc_ext_zmp", "_calc_zmp", "_calc_kappa", "_calc_gamma")),
+    "pattern_generator": (PreviewControlPG, ("_update", "_calc_bundle")),
     "stabilizer": None,  # the sum of its subsystems below
-    "st.hand_filter": (DiscreteLowPass, ("_update", "_calc")),
     "st.force_error": (ForceErrorFilter, ("_update", "_calc_bundle")),
     "st.dcm_feedback": (DcmFeedback, ("_update", "_calc_bundle")),
     "st.net_wrench": (NetFootWrench, ("_calc",)),
     "wrench_qp": (WrenchDistributionQP, ("_calc_bundle",)),
-    "foot_damping": (FootDampingControl, ("_update", "_calc_pose", "_calc_vel", "_calc_corr")),
+    "foot_damping": (FootDampingControl, ("_update", "_calc_bundle")),
     "diff_ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor")),
     "estimator": (StateEstimator, ("_calc",)),
     "ft_sensors": (ForceTorqueSensor, ("_calc",)),

@@ -206,7 +206,7 @@ class WrenchDistributor:
         self._rot = rot
         self._free = np.array([j for i in range(2) if contact[i] for j in range(6 * i, 6 * i + 6)])
         self._positions = positions.copy()
-        self._geometry = (poses.tobytes(), contact)
+        self._geometry = (self._support_key(poses, contact), contact)
         self._ratio = None
         self._osqp_dirty_A = self._sat_dirty = True
 
@@ -239,7 +239,8 @@ class WrenchDistributor:
         contact = (bool(contact[0]), bool(contact[1]))
         if not (contact[0] or contact[1]):
             raise ValueError("WrenchDistributor.solve: no foot in contact")
-        if self._geometry is None or self._geometry[1] != contact or self._geometry[0] != poses.tobytes():
+        if (self._geometry is None or self._geometry[1] != contact
+                or self._geometry[0] != self._support_key(poses, contact)):
             self._set_geometry(poses, contact)
         n_o, f = net_wrench[:3], net_wrench[3:]
         w = self._w
@@ -336,6 +337,12 @@ class WrenchDistributor:
         out[0] = min(max(out[0], -lim), lim)
         out[1] = min(max(out[1], -lim), lim)
         return out
+
+    @staticmethod
+    def _support_key(poses: np.ndarray, contact) -> bytes:
+        """What the matrices depend on: the poses of the feet in contact (a swinging foot carries no wrench, so its
+        moving reference does not refactorise anything)."""
+        return poses[0].tobytes() if not contact[1] else poses[1].tobytes() if not contact[0] else poses.tobytes()
 
     @staticmethod
     def _zero_swing(x: np.ndarray, contact) -> None:

@@ -2,16 +2,22 @@
 
 A block whose outputs all come from one computation (a QP solve, a feedback law) declares a hidden ``bundle`` port
 computing them together; each named port copies its slice, so the computation runs once per input change.
+
+The named slice ports are Python callbacks (a few microseconds each through pybind, per evaluation). Diagrams wire
+from ``BundleTaps`` instead: one C++ ``Demultiplexer`` per block slices its bundle, so a tick pays one Python
+callback per block rather than one per signal. The named ports stay for users and tests that evaluate a block alone.
 """
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.primitives import Demultiplexer
 
 
 def declare_bundle(system: LeafSystem, sizes: dict[str, int], calc, prerequisites) -> tuple[dict[str, slice], object]:
     """Declare the ``bundle`` output port (``calc(context, output)`` fills it, laid out as ``sizes`` in order) and one
-    output port per entry of ``sizes``. Returns (slices by name, the bundle port)."""
+    output port per entry of ``sizes``. Returns (slices by name, the bundle port); the layout is also kept on the
+    system as ``bundle_layout`` for ``BundleTaps``."""
     layout, i = {}, 0
     for name, n in sizes.items():
         layout[name] = slice(i, i + n)
@@ -25,4 +31,28 @@ def declare_bundle(system: LeafSystem, sizes: dict[str, int], calc, prerequisite
             output.get_mutable_value()[:] = bundle.Eval(context)[sl]
 
         system.DeclareVectorOutputPort(name, n, slice_calc, prerequisites_of_calc=ticket)
+    system.bundle_layout = dict(layout)
     return layout, bundle
+
+
+class BundleTaps:
+    """``taps(system, name)``: the output port to wire ``system``'s signal ``name`` from. For a bundle slice that is
+    an output of a ``Demultiplexer`` (added to ``builder`` once per system, named ``<system>_outputs``) on the
+    system's bundle port; any other port is the system's own."""
+
+    def __init__(self, builder: DiagramBuilder):
+        self._builder = builder
+        self._demux: dict[str, tuple[Demultiplexer, dict[str, int]]] = {}
+
+    def __call__(self, system, name: str) -> OutputPort:
+        layout = getattr(system, "bundle_layout", None)
+        if layout is None or name not in layout:
+            return system.GetOutputPort(name)
+        key = system.get_name()
+        if key not in self._demux:
+            sizes = [sl.stop - sl.start for sl in layout.values()]
+            demux = self._builder.AddNamedSystem(f"{key}_outputs", Demultiplexer(sizes))
+            self._builder.Connect(system.GetOutputPort("bundle"), demux.get_input_port())
+            self._demux[key] = (demux, {n: i for i, n in enumerate(layout)})
+        demux, index = self._demux[key]
+        return demux.get_output_port(index[name])

@@ -37,7 +37,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.config import IkConfig
 from lomanip.robot import FEET, HANDS, Jvrc
-from lomanip.spatial import rotation_log, rotation_rpy
+from lomanip.spatial import orientation_error
 
 INF = 1e30
 
@@ -101,6 +101,7 @@ class WholeBodyIK:
         self.nq = plant.num_positions()
         self.q_nominal = np.asarray(q_nominal, float).copy()
         self._W = plant.world_frame()
+        self._origin = np.zeros(3)
         lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
         margin = math.radians(cfg.joint_limit_margin_deg)
         self._q_lo = lo[7:] + margin
@@ -145,7 +146,7 @@ class WholeBodyIK:
     def frame_jacobian(self, name: str) -> np.ndarray:
         """6 x nv: rows angular velocity (3) then translational velocity (3) of the frame origin, in world."""
         return self.plant.CalcJacobianSpatialVelocity(
-            self.ctx, JacobianWrtVariable.kV, self._frames[name], np.zeros(3), self._W, self._W
+            self.ctx, JacobianWrtVariable.kV, self._frames[name], self._origin, self._W, self._W
         )
 
     def com(self) -> np.ndarray:
@@ -174,7 +175,7 @@ class WholeBodyIK:
             self.sole_positions[i] = p
             J[r : r + 6] = self.frame_jacobian(f"{side}_sole")
             e_p = t.foot_pose[i, :3] - p
-            e_r = rotation_log(rotation_rpy(t.foot_pose[i, 3:]) @ R.T)
+            e_r = orientation_error(t.foot_pose[i, 3:], R)
             errors[1 + i] = math.sqrt(e_p @ e_p)
             target[r : r + 3] = t.foot_vel[i, 3:] + capped(cfg.gain_foot * e_r, wmax)
             target[r + 3 : r + 6] = t.foot_vel[i, :3] + capped(cfg.gain_foot * e_p, vmax)
@@ -189,18 +190,18 @@ class WholeBodyIK:
             p, R = self.frame_pose(f"{side}_gripper")
             J[r : r + 6] = self.frame_jacobian(f"{side}_gripper")
             e_p = t.hand_pose[i, :3] - p
-            e_r = rotation_log(rotation_rpy(t.hand_pose[i, 3:]) @ R.T)
+            e_r = orientation_error(t.hand_pose[i, 3:], R)
             errors[3 + i] = math.sqrt(e_p @ e_p)
             target[r : r + 3] = capped(cfg.gain_hand * e_r, wmax)
             target[r + 3 : r + 6] = capped(cfg.gain_hand * e_p, vmax)
             w[r : r + 6] = cfg.weight_hand
         # base and torso upright, facing the feet's mean yaw (rows 27..32)
-        R_up = rotation_rpy((0.0, 0.0, t.base_yaw))
+        upright = (0.0, 0.0, t.base_yaw)
         for k, (name, weight) in enumerate((("base", cfg.weight_base), ("torso", cfg.weight_torso))):
             r = 27 + 3 * k
             _, R = self.frame_pose(name)
             J[r : r + 3] = self.frame_jacobian(name)[:3]
-            target[r : r + 3] = capped(cfg.gain_orientation * rotation_log(R_up @ R.T), wmax)
+            target[r : r + 3] = capped(cfg.gain_orientation * orientation_error(upright, R), wmax)
             w[r : r + 3] = weight
         WJ = w[:, None] * J
         H = J.T @ WJ
@@ -217,7 +218,7 @@ class WholeBodyIK:
         if info != 0:
             v = np.linalg.solve(H, g)
         vj = v[6:]
-        if self.always_osqp or np.any(vj < lo - 1e-12) or np.any(vj > hi + 1e-12):
+        if self.always_osqp or np.maximum(lo - vj, vj - hi).max() > 1e-12:
             v = self._solve_bounded(H, g, lo, hi, v)
         return v
 

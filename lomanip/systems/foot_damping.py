@@ -26,6 +26,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from lomanip.config import FootDampingConfig, validate_damping
 from lomanip.dcm_control import low_pass_step
 from lomanip.spatial import rotation_rpy, rpy_from_rotation
+from lomanip.systems.bundle import declare_bundle
 
 FEET = ("left", "right")
 
@@ -79,16 +80,12 @@ class FootDampingControl(LeafSystem):
         self._filt = self.DeclareDiscreteState(12)
         self._rate = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
-        state = {self.discrete_state_ticket(i) for i in (self._corr, self._rate)}
-        pose_prereq = state | {self._pose[0].ticket(), self._pose[1].ticket()}
-        vel_prereq = state | {self._pose[0].ticket(), self._pose[1].ticket(), self._vel[0].ticket(),
-                              self._vel[1].ticket()}
-        for i, f in enumerate(FEET):
-            self.DeclareVectorOutputPort(f"{f}_foot_pose_command", 6, lambda c, o, i=i: self._calc_pose(c, o, i),
-                                         prerequisites_of_calc=pose_prereq)
-            self.DeclareVectorOutputPort(f"{f}_foot_velocity_command", 6,
-                                         lambda c, o, i=i: self._calc_vel(c, o, i), prerequisites_of_calc=vel_prereq)
-        self.DeclareVectorOutputPort("corrections", 6, self._calc_corr, prerequisites_of_calc=state)
+        prereq = {self.discrete_state_ticket(i) for i in (self._corr, self._rate)}
+        prereq |= {port.ticket() for port in (*self._pose, *self._vel)}
+        sizes = {f"{f}_foot_pose_command": 6 for f in FEET}
+        sizes |= {f"{f}_foot_velocity_command": 6 for f in FEET}
+        sizes["corrections"] = 6
+        self._layout, _ = declare_bundle(self, sizes, self._calc_bundle, prereq)
 
     def _update(self, context, discrete_state):
         cfg = self.cfg
@@ -103,24 +100,24 @@ class FootDampingControl(LeafSystem):
         discrete_state.get_mutable_vector(self._rate).get_mutable_value()[:] = rate
         discrete_state.get_mutable_vector(self._filt).get_mutable_value()[:] = filt.ravel()
 
-    def _calc_pose(self, context, output, i):
+    def _calc_bundle(self, context, output):
         corr = context.get_discrete_state(self._corr).get_value()
-        ref = self._pose[i].Eval(context)
-        v = output.get_mutable_value()
-        v[:3] = ref[:3]
-        v[2] += corr[4 + i]
-        if corr[2 * i] == 0.0 and corr[2 * i + 1] == 0.0:
-            v[3:] = ref[3:]
-        else:  # tilt about the sole's own x, y axes
-            v[3:] = rpy_from_rotation(rotation_rpy(ref[3:]) @ rotation_rpy((corr[2 * i], corr[2 * i + 1], 0.0)))
-
-    def _calc_vel(self, context, output, i):
         rate = context.get_discrete_state(self._rate).get_value()
-        ref_pose = self._pose[i].Eval(context)
-        v = output.get_mutable_value()
-        v[:] = self._vel[i].Eval(context)
-        v[2] += rate[4 + i]
-        v[3:] += rotation_rpy(ref_pose[3:]) @ np.array([rate[2 * i], rate[2 * i + 1], 0.0])
-
-    def _calc_corr(self, context, output):
-        output.get_mutable_value()[:] = context.get_discrete_state(self._corr).get_value()
+        out = output.get_mutable_value()
+        lay = self._layout
+        for i, f in enumerate(FEET):
+            ref = self._pose[i].Eval(context)
+            R_ref = rotation_rpy(ref[3:])
+            pose = out[lay[f"{f}_foot_pose_command"]]
+            pose[:3] = ref[:3]
+            pose[2] += corr[4 + i]
+            if corr[2 * i] == 0.0 and corr[2 * i + 1] == 0.0:
+                pose[3:] = ref[3:]
+            else:  # tilt about the sole's own x, y axes
+                pose[3:] = rpy_from_rotation(R_ref @ rotation_rpy((corr[2 * i], corr[2 * i + 1], 0.0)))
+            out[lay[f"{f}_foot_pose_command"]] = pose
+            vel = self._vel[i].Eval(context).copy()
+            vel[2] += rate[4 + i]
+            vel[3:] += R_ref @ np.array([rate[2 * i], rate[2 * i + 1], 0.0])
+            out[lay[f"{f}_foot_velocity_command"]] = vel
+        out[lay["corrections"]] = corr

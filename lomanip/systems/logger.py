@@ -1,9 +1,12 @@
 """TickLogger: records named vector signals at the controller's periodic update.
 
-Drake's LogVectorOutput samples at *publish* events, which at a tick come before the discrete updates; the plant's
-own update runs first at a tick, so the controllers see a different plant state than a publish does and every signal
-a logger pulls would be computed twice per tick. This logger samples inside a periodic discrete-update event
+Drake's LogVectorOutput samples at *publish* events, which at a tick do not see the plant state the controllers'
+discrete updates of that tick saw (the plant's own update runs at the same tick), so every signal a logger pulls
+would be computed twice per tick. This logger samples inside a periodic discrete-update event
 instead: it sees exactly what the controllers see, and every value it reads is already cached.
+
+The signals arrive concatenated on one input port ``signals`` (the builder puts a C++ ``Multiplexer`` in front), so a
+tick costs one input evaluation and one row copy; ``data()`` splits the rows into the named channels.
 """
 
 from __future__ import annotations
@@ -15,8 +18,12 @@ from pydrake.systems.framework import LeafSystem
 class TickLogger(LeafSystem):
     def __init__(self, sizes: dict[str, int], period: float, capacity: int = 1024):
         super().__init__()
-        self._ports = {name: self.DeclareVectorInputPort(name, n) for name, n in sizes.items()}
-        self._buffers = {name: np.empty((capacity, n)) for name, n in sizes.items()}
+        self._slices, i = {}, 0
+        for name, n in sizes.items():
+            self._slices[name] = slice(i, i + n)
+            i += n
+        self._signals = self.DeclareVectorInputPort("signals", i)
+        self._rows = np.empty((capacity, i))
         self._time = np.empty(capacity)
         self._count = 0
         self._tick = self.DeclareDiscreteState(1)
@@ -26,13 +33,11 @@ class TickLogger(LeafSystem):
         k = self._count
         if k == self._time.size:
             self._time = np.resize(self._time, 2 * k)
-            for name, buf in self._buffers.items():
-                grown = np.empty((2 * k, buf.shape[1]))
-                grown[:k] = buf
-                self._buffers[name] = grown
+            grown = np.empty((2 * k, self._rows.shape[1]))
+            grown[:k] = self._rows
+            self._rows = grown
         self._time[k] = context.get_time()
-        for name, port in self._ports.items():
-            self._buffers[name][k] = port.Eval(context)
+        self._rows[k] = self._signals.Eval(context)
         self._count = k + 1
         discrete_state.get_mutable_vector(self._tick).get_mutable_value()[0] = k + 1
 
@@ -42,4 +47,4 @@ class TickLogger(LeafSystem):
     def data(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """(times, channels) recorded so far (copies)."""
         n = self._count
-        return self._time[:n].copy(), {name: buf[:n].copy() for name, buf in self._buffers.items()}
+        return self._time[:n].copy(), {name: self._rows[:n, sl].copy() for name, sl in self._slices.items()}

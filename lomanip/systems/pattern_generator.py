@@ -22,6 +22,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.dynamics import ext_zmp, zmp_from_ext_zmp
 from lomanip.preview import PreviewGains
+from lomanip.systems.bundle import declare_bundle
 
 KAPPA_MODES = ("model", "one")
 HAND_WRENCH_MODES = ("use", "ignore")
@@ -37,6 +38,8 @@ def planned_scale_offset(kappa: np.ndarray, gamma: np.ndarray, kappa_mode: str, 
 
 
 class PreviewControlPG(LeafSystem):
+    SIZES = {"com": 3, "com_vel": 3, "com_acc": 3, "dcm": 2, "ext_zmp": 2, "zmp": 2, "kappa": 1, "gamma": 2}
+
     def __init__(
         self,
         gains: PreviewGains,
@@ -73,16 +76,9 @@ class PreviewControlPG(LeafSystem):
         self._xd = self.DeclareDiscreteState(BasicVector(x0))
         self.DeclarePeriodicDiscreteUpdateEvent(gains.dt, 0.0, self._update)
 
-        state_only = {self.discrete_state_ticket(self._xd)}
-        with_inputs = {self.discrete_state_ticket(self._xd), self.all_input_ports_ticket()}
-        self.DeclareVectorOutputPort("com", 3, self._calc_com, prerequisites_of_calc=state_only)
-        self.DeclareVectorOutputPort("com_vel", 3, self._calc_com_vel, prerequisites_of_calc=state_only)
-        self.DeclareVectorOutputPort("com_acc", 3, self._calc_com_acc, prerequisites_of_calc=state_only)
-        self.DeclareVectorOutputPort("dcm", 2, self._calc_dcm, prerequisites_of_calc=state_only)
-        self.DeclareVectorOutputPort("ext_zmp", 2, self._calc_ext_zmp, prerequisites_of_calc=state_only)
-        self.DeclareVectorOutputPort("zmp", 2, self._calc_zmp, prerequisites_of_calc=with_inputs)
-        self.DeclareVectorOutputPort("kappa", 1, self._calc_kappa, prerequisites_of_calc=with_inputs)
-        self.DeclareVectorOutputPort("gamma", 2, self._calc_gamma, prerequisites_of_calc=with_inputs)
+        self._layout, _ = declare_bundle(
+            self, self.SIZES, self._calc_bundle, {self.discrete_state_ticket(self._xd), self.all_input_ports_ticket()}
+        )
 
     # --------------------------------------------------------------------------------------------- helpers
     def _x(self, context) -> np.ndarray:
@@ -104,31 +100,17 @@ class PreviewControlPG(LeafSystem):
         discrete_state.get_mutable_vector(self._xd).get_mutable_value()[:] = x_next.T.ravel()
 
     # --------------------------------------------------------------------------------------------- outputs
-    def _calc_com(self, context, output):
+    def _calc_bundle(self, context, output):
         x = self._x(context)
-        output.get_mutable_value()[:] = (x[0, 0], x[0, 1], self.com_height)
-
-    def _calc_com_vel(self, context, output):
-        x = self._x(context)
-        output.get_mutable_value()[:] = (x[1, 0], x[1, 1], 0.0)
-
-    def _calc_com_acc(self, context, output):
-        x = self._x(context)
-        output.get_mutable_value()[:] = (x[2, 0], x[2, 1], 0.0)
-
-    def _calc_dcm(self, context, output):
-        x = self._x(context)
-        output.get_mutable_value()[:] = x[0] + x[1] / self._omega  # eq. (6)
-
-    def _calc_ext_zmp(self, context, output):
-        output.get_mutable_value()[:] = self._C @ self._x(context)  # eq. (10b)
-
-    def _calc_zmp(self, context, output):
+        lay = self._layout
+        v = output.get_mutable_value()
         kappa, gamma = self._planned(context, slice(0, 1))
-        output.get_mutable_value()[:] = zmp_from_ext_zmp(self._C @ self._x(context), kappa[0], gamma[0])
-
-    def _calc_kappa(self, context, output):
-        output.get_mutable_value()[:] = self._planned(context, slice(0, 1))[0]
-
-    def _calc_gamma(self, context, output):
-        output.get_mutable_value()[:] = self._planned(context, slice(0, 1))[1][0]
+        ext = self._C @ x  # eq. (10b)
+        v[lay["com"]] = (x[0, 0], x[0, 1], self.com_height)
+        v[lay["com_vel"]] = (x[1, 0], x[1, 1], 0.0)
+        v[lay["com_acc"]] = (x[2, 0], x[2, 1], 0.0)
+        v[lay["dcm"]] = x[0] + x[1] / self._omega  # eq. (6)
+        v[lay["ext_zmp"]] = ext
+        v[lay["zmp"]] = zmp_from_ext_zmp(ext, kappa[0], gamma[0])
+        v[lay["kappa"]] = kappa
+        v[lay["gamma"]] = gamma[0]

@@ -21,6 +21,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from lomanip.plan import FEET, HANDS, ReferencePlan
+from lomanip.systems.bundle import declare_bundle
 
 
 class ReferenceGenerator(LeafSystem):
@@ -47,31 +48,26 @@ class ReferenceGenerator(LeafSystem):
                 prerequisites_of_calc=time_only,
             )
 
-        def now(name, array):
-            width = 1 if array.ndim == 1 else array.shape[1]
-            self.DeclareVectorOutputPort(
-                name, width, lambda context, output: self._calc_now(context, output, array), prerequisites_of_calc=time_only
-            )
-
         horizon("zmp_ref_horizon", self._zmp_flat, 2)
         horizon("kappa_horizon", plan.kappa, 1)
         horizon("gamma_horizon", self._gamma_flat, 2)
-        now("zmp_ref", plan.zmp)
-        now("ext_zmp_ref", plan.ext_zmp)
-        now("kappa", plan.kappa)
-        now("gamma", plan.gamma)
+        now = {"zmp_ref": plan.zmp, "ext_zmp_ref": plan.ext_zmp, "kappa": plan.kappa, "gamma": plan.gamma}
         for f in FEET:
-            now(f"{f}_foot_pose", plan.feet[f]["pose"])
-            now(f"{f}_foot_velocity", plan.feet[f]["velocity"])
-        now("contact_phase", self._contact)
-        now("swing_remaining", self._remaining)
+            now[f"{f}_foot_pose"] = plan.feet[f]["pose"]
+            now[f"{f}_foot_velocity"] = plan.feet[f]["velocity"]
+        now["contact_phase"] = self._contact
+        now["swing_remaining"] = self._remaining
         for h in HANDS:
-            now(f"{h}_hand_pose", plan.hands[h]["pose"])
-            now(f"{h}_hand_wrench", self._hand_wrench[h])
+            now[f"{h}_hand_pose"] = plan.hands[h]["pose"]
+            now[f"{h}_hand_wrench"] = self._hand_wrench[h]
+        # every "now" signal is a slice of one row of this table (one bundle, see lomanip.systems.bundle)
+        columns = [a.reshape(len(a), -1) for a in now.values()]
+        self._now = np.ascontiguousarray(np.concatenate(columns, axis=1))
+        declare_bundle(self, {name: c.shape[1] for name, c in zip(now, columns)}, self._calc_now, time_only)
 
     def _calc_horizon(self, context, output, flat: np.ndarray, width: int) -> None:
         k = self.plan.index(context.get_time())
         output.get_mutable_value()[:] = flat[width * k : width * (k + self._n_h + 1)]
 
-    def _calc_now(self, context, output, array: np.ndarray) -> None:
-        output.get_mutable_value()[:] = array[self.plan.index(context.get_time())]
+    def _calc_now(self, context, output) -> None:
+        output.get_mutable_value()[:] = self._now[self.plan.index(context.get_time())]

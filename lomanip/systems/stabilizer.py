@@ -29,7 +29,7 @@ from pydrake.systems.primitives import DiscreteDerivative
 from lomanip import dcm_control as dc
 from lomanip.config import StConfig, validate_st
 from lomanip.dynamics import unpack_hand_wrenches, zmp_scale_offset_arrays
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.bundle import BundleTaps, declare_bundle
 from lomanip.systems.filters import DiscreteLowPass
 
 KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 3d's model ends at kappa = 0)
@@ -206,22 +206,23 @@ class DcmStabilizer(Diagram):
         self.st = st
         b = DiagramBuilder()
         hand = b.AddNamedSystem(
-            "hand_filter", DiscreteLowPass(18, dt, st.hand_wrench_filter_period, name_in="u", name_out="y")
+            "hand_filter", DiscreteLowPass(18, dt, st.hand_wrench_filter_period)
         )
         force = b.AddNamedSystem("force_error", ForceErrorFilter(mass, dt, st.gamma_split_period, st.gamma_limit))
         rate = b.AddNamedSystem("gamma_high_rate", DiscreteDerivative(2, dt))
         fb = b.AddNamedSystem("dcm_feedback", DcmFeedback(st, dt, omega))
         net = b.AddNamedSystem("net_wrench", NetFootWrench(mass, omega))
 
+        tap = BundleTaps(b)
         b.Connect(hand.get_output_port(0), force.GetInputPort("hand_wrenches"))
         b.Connect(hand.get_output_port(0), net.GetInputPort("hand_wrenches"))
-        b.Connect(force.GetOutputPort("gamma_error_high"), rate.get_input_port())
+        b.Connect(tap(force, "gamma_error_high"), rate.get_input_port())
         for name in ("gamma_measured", "gamma_error_low", "gamma_error_high"):
-            b.Connect(force.GetOutputPort(name), fb.GetInputPort(name))
+            b.Connect(tap(force, name), fb.GetInputPort(name))
         b.Connect(rate.get_output_port(), fb.GetInputPort("gamma_error_high_rate"))
-        b.Connect(fb.GetOutputPort("zmp_command"), net.GetInputPort("zmp_command"))
-        b.Connect(force.GetOutputPort("kappa_measured"), net.GetInputPort("kappa_measured"))
-        b.Connect(force.GetOutputPort("gamma_measured"), net.GetInputPort("gamma_measured"))
+        b.Connect(tap(fb, "zmp_command"), net.GetInputPort("zmp_command"))
+        b.Connect(tap(force, "kappa_measured"), net.GetInputPort("kappa_measured"))
+        b.Connect(tap(force, "gamma_measured"), net.GetInputPort("gamma_measured"))
 
         b.ExportInput(hand.get_input_port(0), "hand_wrenches")
         for name in ("com_desired", "com_vel_desired", "com_acc_desired", "zmp_desired", "kappa_desired", "zmp",
@@ -236,10 +237,10 @@ class DcmStabilizer(Diagram):
         b.ConnectInput("com", net.GetInputPort("com"))
 
         for name in DcmFeedback.SIZES:
-            b.ExportOutput(fb.GetOutputPort(name), name)
+            b.ExportOutput(tap(fb, name), name)
         b.ExportOutput(net.GetOutputPort("net_wrench"), "net_wrench")
         for name in ForceErrorFilter.SIZES:
-            b.ExportOutput(force.GetOutputPort(name), name)
+            b.ExportOutput(tap(force, name), name)
         b.ExportOutput(rate.get_output_port(), "gamma_error_high_rate")
         b.ExportOutput(hand.get_output_port(0), "hand_wrenches_filtered")
         b.BuildInto(self)

@@ -37,9 +37,10 @@ def make_pg(builder: DiagramBuilder, cfg: cfgmod.ScenarioConfig, plan: Reference
     return pg
 
 
-def connect_reference_to_pg(builder: DiagramBuilder, ref: ReferenceGenerator, pg: PreviewControlPG) -> None:
+def connect_reference_to_pg(builder: DiagramBuilder, ref: ReferenceGenerator, pg: PreviewControlPG,
+                            tap: BundleTaps) -> None:
     for name in ("zmp_ref_horizon", "kappa_horizon", "gamma_horizon"):
-        builder.Connect(ref.GetOutputPort(name), pg.GetInputPort(name))
+        builder.Connect(tap(ref, name), pg.GetInputPort(name))
 
 
 @dataclass
@@ -71,8 +72,9 @@ def build_planner(cfg: cfgmod.ScenarioConfig) -> Planner:
     builder = DiagramBuilder()
     ref = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
     pg = make_pg(builder, cfg, plan)
-    connect_reference_to_pg(builder, ref, pg)
-    logger = add_tick_logger(builder, {"ref": ref, "pg": pg}, PLANNER_CHANNELS, cfg.pg.dt)
+    tap = BundleTaps(builder)
+    connect_reference_to_pg(builder, ref, pg, tap)
+    logger = add_tick_logger(builder, {"ref": ref, "pg": pg}, PLANNER_CHANNELS, cfg.pg.dt, tap)
     return Planner(builder.Build(), plan, logger)
 
 
@@ -385,7 +387,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
     tap = BundleTaps(builder)
     S["ref"] = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
     S["pg"] = make_pg(builder, cfg, plan)
-    connect_reference_to_pg(builder, S["ref"], S["pg"])
+    connect_reference_to_pg(builder, S["ref"], S["pg"], tap)
     S["ft"] = builder.AddNamedSystem(
         "ft_sensors",
         ForceTorqueSensor(plant, {f"{s}_foot": robot.sensor_joints[f"{s}_foot"] for s in FEET}

@@ -1,4 +1,4 @@
-"""Small rotation helpers (pure numpy, no per-call allocation beyond the result)."""
+"""Small rotation and vector helpers (pure numpy, no per-call allocation beyond the result)."""
 
 from __future__ import annotations
 
@@ -18,6 +18,11 @@ def rotation_rpy(rpy) -> np.ndarray:
             [-sp_, cp * sr, cp * cr],
         ]
     )
+
+
+def clamp(x, lo, hi) -> np.ndarray:
+    """Elementwise min(max(x, lo), hi) (np.clip's Python wrapper costs ~4 us per call; this ~1.5 us)."""
+    return np.minimum(np.maximum(x, lo), hi)
 
 
 def cross3(a, b) -> np.ndarray:

@@ -24,7 +24,7 @@ from lomanip.systems.stabilizer import DcmFeedback, ForceErrorFilter, NetFootWre
 from lomanip.systems.wrench_qp import WrenchDistributionQP
 
 BLOCKS = {
-    "reference": (ReferenceGenerator, ("_calc_horizon", "_calc_now")),
+    "reference": (ReferenceGenerator, ("_calc_horizons", "_calc_now")),
     "pattern_generator": (PreviewControlPG, ("_update", "_calc_bundle")),
     "stabilizer": None,  # the sum of its subsystems below
     "st.force_error": (ForceErrorFilter, ("_update", "_calc_bundle")),

@@ -95,6 +95,29 @@ def test_joint_limits_hold_and_out_of_reach_degrades_gracefully(robot, offset, l
         assert np.min(np.minimum(q[7:] - lo[7:], hi[7:] - q[7:])) < math.radians(1.0) + 1e-6
 
 
+def test_com_jacobian_from_the_mass_matrix_is_drakes(robot):
+    """The IK's CoM Jacobian (mass-matrix rows of the base translation / M) equals Drake's CoM Jacobian, and
+    predicts the CoM displacement of a small step in every generalized velocity direction."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    rng = np.random.default_rng(3)
+    W = robot.plant.world_frame()
+    for _ in range(5):
+        q = robot.q_nominal.copy()
+        q[4:7] += rng.normal(0.0, 0.3, 3)
+        q[7:] += rng.normal(0.0, 0.2, q.size - 7)
+        quat = rng.normal(size=4)
+        q[:4] = quat / np.linalg.norm(quat)
+        ik.set_q(q)
+        J = ik.com_jacobian()
+        J_drake = robot.plant.CalcJacobianCenterOfMassTranslationalVelocity(ik.ctx, JacobianWrtVariable.kV, W, W)
+        np.testing.assert_allclose(J, J_drake, atol=1e-12)
+        c0, v, h = ik.com(), rng.normal(size=q.size - 1), 1e-6
+        ik.set_q(integrate_configuration(q, v, h))
+        np.testing.assert_allclose((ik.com() - c0) / h, J @ v, atol=1e-5)
+
+
 def test_configuration_integration_is_exact_for_the_base_rotation():
     q = np.zeros(39)
     q[0] = 1.0

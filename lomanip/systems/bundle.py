@@ -14,45 +14,50 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import Demultiplexer
 
 
-def declare_bundle(system: LeafSystem, sizes: dict[str, int], calc, prerequisites) -> tuple[dict[str, slice], object]:
-    """Declare the ``bundle`` output port (``calc(context, output)`` fills it, laid out as ``sizes`` in order) and one
+def declare_bundle(system: LeafSystem, sizes: dict[str, int], calc, prerequisites,
+                   bundle: str = "bundle") -> tuple[dict[str, slice], object]:
+    """Declare the output port ``bundle`` (``calc(context, output)`` fills it, laid out as ``sizes`` in order) and one
     output port per entry of ``sizes``. Returns (slices by name, the bundle port); the layout is also kept on the
-    system as ``bundle_layout`` for ``BundleTaps``."""
+    system (``bundle_layouts[bundle]``) for ``BundleTaps``. A system may declare several bundles."""
     layout, i = {}, 0
     for name, n in sizes.items():
         layout[name] = slice(i, i + n)
         i += n
-    bundle = system.DeclareVectorOutputPort("bundle", i, calc, prerequisites_of_calc=prerequisites)
-    ticket = {bundle.cache_entry().ticket()}
+    port = system.DeclareVectorOutputPort(bundle, i, calc, prerequisites_of_calc=prerequisites)
+    ticket = {port.cache_entry().ticket()}
     for name, n in sizes.items():
         sl = layout[name]
 
         def slice_calc(context, output, sl=sl):
-            output.get_mutable_value()[:] = bundle.Eval(context)[sl]
+            output.get_mutable_value()[:] = port.Eval(context)[sl]
 
         system.DeclareVectorOutputPort(name, n, slice_calc, prerequisites_of_calc=ticket)
-    system.bundle_layout = dict(layout)
-    return layout, bundle
+    if not hasattr(system, "bundle_layouts"):
+        system.bundle_layouts = {}
+    system.bundle_layouts[bundle] = dict(layout)
+    return layout, port
 
 
 class BundleTaps:
     """``taps(system, name)``: the output port to wire ``system``'s signal ``name`` from. For a bundle slice that is
-    an output of a ``Demultiplexer`` (added to ``builder`` once per system, named ``<system>_outputs``) on the
-    system's bundle port; any other port is the system's own."""
+    an output of a ``Demultiplexer`` (added to ``builder`` once per bundle, named ``<system>_<bundle>``) on the
+    bundle port; any other port is the system's own."""
 
     def __init__(self, builder: DiagramBuilder):
         self._builder = builder
         self._demux: dict[str, tuple[Demultiplexer, dict[str, int]]] = {}
 
     def __call__(self, system, name: str) -> OutputPort:
-        layout = getattr(system, "bundle_layout", None)
-        if layout is None or name not in layout:
+        for bundle, layout in getattr(system, "bundle_layouts", {}).items():
+            if name in layout:
+                break
+        else:
             return system.GetOutputPort(name)
-        key = system.get_name()
+        key = f"{system.get_name()}_{bundle}"
         if key not in self._demux:
             sizes = [sl.stop - sl.start for sl in layout.values()]
-            demux = self._builder.AddNamedSystem(f"{key}_outputs", Demultiplexer(sizes))
-            self._builder.Connect(system.GetOutputPort("bundle"), demux.get_input_port())
+            demux = self._builder.AddNamedSystem(key, Demultiplexer(sizes))
+            self._builder.Connect(system.GetOutputPort(bundle), demux.get_input_port())
             self._demux[key] = (demux, {n: i for i, n in enumerate(layout)})
         demux, index = self._demux[key]
         return demux.get_output_port(index[name])

@@ -37,15 +37,22 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.config import IkConfig
 from lomanip.robot import FEET, HANDS, Jvrc
-from lomanip.spatial import orientation_error
+from lomanip.spatial import clamp, orientation_error
 
 INF = 1e30
 
 
-def capped(v: np.ndarray, limit: float) -> np.ndarray:
-    """v scaled down to norm ``limit`` if longer."""
-    n = math.sqrt(v @ v)
-    return v * (limit / n) if n > limit else v
+def feedback(out: np.ndarray, r: int, feedforward, error: np.ndarray, gain: float, limit: float) -> None:
+    """out[r:r+3] = feedforward + gain * error, the feedback term scaled down to norm ``limit`` if longer (float
+    arithmetic: a few numpy calls fewer per task). ``feedforward`` None means zero."""
+    ex, ey, ez = error.tolist()
+    n = gain * math.sqrt(ex * ex + ey * ey + ez * ez)
+    k = gain * (limit / n) if n > limit else gain
+    if feedforward is None:
+        out[r : r + 3] = (k * ex, k * ey, k * ez)
+    else:
+        fx, fy, fz = feedforward.tolist()
+        out[r : r + 3] = (fx + k * ex, fy + k * ey, fz + k * ez)
 
 
 def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -102,6 +109,7 @@ class WholeBodyIK:
         self.q_nominal = np.asarray(q_nominal, float).copy()
         self._W = plant.world_frame()
         self._origin = np.zeros(3)
+        self._inv_mass = 1.0 / plant.CalcTotalMass(self.ctx)
         lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
         margin = math.radians(cfg.joint_limit_margin_deg)
         self._q_lo = lo[7:] + margin
@@ -133,7 +141,14 @@ class WholeBodyIK:
         self.sole_positions = np.zeros((2, 3))  # of the configuration of the last solve
         self._J = np.zeros((33, nv))
         self._target = np.zeros(33)
-        self._w = np.zeros(33)
+        self._w = np.zeros(33)  # task weights (rows as in solve); the hands' are set per tick (active or not)
+        self._w[0:3] = cfg.weight_com
+        self._w[3:15] = cfg.weight_foot
+        self._w[27:30] = cfg.weight_base
+        self._w[30:33] = cfg.weight_torso
+        self._sole_frames = [robot.sole_frames[s] for s in FEET]
+        self._gripper_frames = [robot.gripper_frames[s] for s in HANDS]
+        self._upright_frames = [robot.base_body.body_frame(), robot.torso_frame]
 
     # -------------------------------------------------------------------- kinematics
     def set_q(self, q: np.ndarray) -> None:
@@ -143,11 +158,11 @@ class WholeBodyIK:
         X = self._frames[name].CalcPoseInWorld(self.ctx)
         return X.translation(), X.rotation().matrix()
 
-    def frame_jacobian(self, name: str) -> np.ndarray:
-        """6 x nv: rows angular velocity (3) then translational velocity (3) of the frame origin, in world."""
-        return self.plant.CalcJacobianSpatialVelocity(
-            self.ctx, JacobianWrtVariable.kV, self._frames[name], self._origin, self._W, self._W
-        )
+    def com_jacobian(self) -> np.ndarray:
+        """3 x nv Jacobian of the CoM velocity in world. The mass matrix rows of the floating base's translational
+        velocity (v[3:6], in world) are the total linear momentum's: M J_com. Exact, and the composite-body mass
+        matrix costs half of Drake's body-by-body CalcJacobianCenterOfMassTranslationalVelocity here."""
+        return self.plant.CalcMassMatrix(self.ctx)[3:6] * self._inv_mass
 
     def com(self) -> np.ndarray:
         return self.plant.CalcCenterOfMassPositionInWorld(self.ctx)
@@ -160,49 +175,49 @@ class WholeBodyIK:
         J, target, w = self._J, self._target, self._w
         errors = self.last_errors
         vmax, wmax = cfg.max_feedback_speed, cfg.max_feedback_rate
-        # CoM
-        J[0:3] = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
-            self.ctx, JacobianWrtVariable.kV, self._W, self._W
-        )
+        ctx, W, origin, kV = self.ctx, self._W, self._origin, JacobianWrtVariable.kV
+        jac = self.plant.CalcJacobianSpatialVelocity
+        # CoM (rows 0..2)
+        J[0:3] = self.com_jacobian()
         e = t.com - self.com()
         errors[0] = math.sqrt(e @ e)
-        target[0:3] = t.com_vel + capped(cfg.gain_com * e, vmax)
-        w[0:3] = cfg.weight_com
+        feedback(target, 0, t.com_vel, e, cfg.gain_com, vmax)
         # soles (rows 3..14) and grippers (rows 15..26): [angular; linear]
-        for i, side in enumerate(FEET):
+        for i in range(2):
             r = 3 + 6 * i
-            p, R = self.frame_pose(f"{side}_sole")
+            frame = self._sole_frames[i]
+            X = frame.CalcPoseInWorld(ctx)
+            p = X.translation()
             self.sole_positions[i] = p
-            J[r : r + 6] = self.frame_jacobian(f"{side}_sole")
+            J[r : r + 6] = jac(ctx, kV, frame, origin, W, W)
             e_p = t.foot_pose[i, :3] - p
-            e_r = orientation_error(t.foot_pose[i, 3:], R)
             errors[1 + i] = math.sqrt(e_p @ e_p)
-            target[r : r + 3] = t.foot_vel[i, 3:] + capped(cfg.gain_foot * e_r, wmax)
-            target[r + 3 : r + 6] = t.foot_vel[i, :3] + capped(cfg.gain_foot * e_p, vmax)
-            w[r : r + 6] = cfg.weight_foot
-        for i, side in enumerate(HANDS):
+            feedback(target, r, t.foot_vel[i, 3:], orientation_error(t.foot_pose[i, 3:], X.rotation().matrix()),
+                     cfg.gain_foot, wmax)
+            feedback(target, r + 3, t.foot_vel[i, :3], e_p, cfg.gain_foot, vmax)
+        for i in range(2):
             r = 15 + 6 * i
             if not t.hand_active[i]:
                 w[r : r + 6] = 0.0
                 J[r : r + 6] = 0.0
                 target[r : r + 6] = 0.0
                 continue
-            p, R = self.frame_pose(f"{side}_gripper")
-            J[r : r + 6] = self.frame_jacobian(f"{side}_gripper")
-            e_p = t.hand_pose[i, :3] - p
-            e_r = orientation_error(t.hand_pose[i, 3:], R)
+            frame = self._gripper_frames[i]
+            X = frame.CalcPoseInWorld(ctx)
+            J[r : r + 6] = jac(ctx, kV, frame, origin, W, W)
+            e_p = t.hand_pose[i, :3] - X.translation()
             errors[3 + i] = math.sqrt(e_p @ e_p)
-            target[r : r + 3] = capped(cfg.gain_hand * e_r, wmax)
-            target[r + 3 : r + 6] = capped(cfg.gain_hand * e_p, vmax)
+            feedback(target, r, None, orientation_error(t.hand_pose[i, 3:], X.rotation().matrix()), cfg.gain_hand,
+                     wmax)
+            feedback(target, r + 3, None, e_p, cfg.gain_hand, vmax)
             w[r : r + 6] = cfg.weight_hand
         # base and torso upright, facing the feet's mean yaw (rows 27..32)
         upright = (0.0, 0.0, t.base_yaw)
-        for k, (name, weight) in enumerate((("base", cfg.weight_base), ("torso", cfg.weight_torso))):
+        for k, frame in enumerate(self._upright_frames):
             r = 27 + 3 * k
-            _, R = self.frame_pose(name)
-            J[r : r + 3] = self.frame_jacobian(name)[:3]
-            target[r : r + 3] = capped(cfg.gain_orientation * orientation_error(upright, R), wmax)
-            w[r : r + 3] = weight
+            J[r : r + 3] = jac(ctx, kV, frame, origin, W, W)[:3]
+            feedback(target, r, None, orientation_error(upright, frame.CalcPoseInWorld(ctx).rotation().matrix()),
+                     cfg.gain_orientation, wmax)
         WJ = w[:, None] * J
         H = J.T @ WJ
         g = WJ.T @ target
@@ -228,13 +243,13 @@ class WholeBodyIK:
         s.update_data_mat(P_x=H[self._prow, self._pcol], P_i=None, A_x=None, A_i=None)
         self._lb[6:], self._ub[6:] = lo, hi
         s.update_data_vec(q=-g, l=self._lb, u=self._ub)
-        s.warm_start(x=np.concatenate([v0[:6], np.clip(v0[6:], lo, hi)]), y=None)
+        s.warm_start(x=np.concatenate([v0[:6], clamp(v0[6:], lo, hi)]), y=None)
         s.solve()
         if s.info.status_val in (1, 2):
             v = s.solution.x.copy()
         else:  # never leave the limits, even if OSQP fails
             v = v0.copy()
-        v[6:] = np.clip(v[6:], lo, hi)
+        v[6:] = clamp(v[6:], lo, hi)
         return v
 
     def step(self, q: np.ndarray, t: IkTargets) -> tuple[np.ndarray, np.ndarray]:

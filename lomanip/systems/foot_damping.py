@@ -25,7 +25,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.config import FootDampingConfig, validate_damping
 from lomanip.dcm_control import low_pass_step
-from lomanip.spatial import rotation_rpy, rpy_from_rotation
+from lomanip.spatial import clamp, rotation_rpy, rpy_from_rotation
 from lomanip.systems.bundle import declare_bundle
 
 FEET = ("left", "right")
@@ -41,7 +41,7 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
             w = cfg.cop_admittance * err
             if cfg.angle_leak_period > 0.0:
                 w -= corr[2 * i : 2 * i + 2] / cfg.angle_leak_period
-            rate[2 * i : 2 * i + 2] = np.clip(w, -cfg.max_angular_velocity, cfg.max_angular_velocity)
+            rate[2 * i : 2 * i + 2] = clamp(w, -cfg.max_angular_velocity, cfg.max_angular_velocity)
     if contact[0] and contact[1]:
         force_err = (desired[0, 5] - desired[1, 5]) - (measured[0, 5] - measured[1, 5])
         rel = -cfg.dfz_admittance * force_err - cfg.dfz_damping * (corr[4] - corr[5])
@@ -52,8 +52,8 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
             if contact[i]:
                 rate[4 + i] = -cfg.vdc_frequency * corr[4 + i]
     new = corr + dt * rate
-    new[:4] = np.clip(new[:4], -cfg.max_angle, cfg.max_angle)
-    new[4:] = np.clip(new[4:], -cfg.max_height_offset, cfg.max_height_offset)
+    new[:4] = clamp(new[:4], -cfg.max_angle, cfg.max_angle)
+    new[4:] = clamp(new[4:], -cfg.max_height_offset, cfg.max_height_offset)
     for i in range(2):
         if not contact[i]:  # a swing foot is not damped; what stance left on it fades out (no jump at lift-off)
             sl = [2 * i, 2 * i + 1, 4 + i]
@@ -80,6 +80,7 @@ class FootDampingControl(LeafSystem):
         self._filt = self.DeclareDiscreteState(12)
         self._rate = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+        self._measured_buf, self._desired_buf = np.zeros((2, 6)), np.zeros((2, 6))
         prereq = {self.discrete_state_ticket(i) for i in (self._corr, self._rate)}
         prereq |= {port.ticket() for port in (*self._pose, *self._vel)}
         sizes = {f"{f}_foot_pose_command": 6 for f in FEET}
@@ -91,9 +92,11 @@ class FootDampingControl(LeafSystem):
         cfg = self.cfg
         contact = self._contact.Eval(context) > 0.5
         filt = context.get_discrete_state(self._filt).get_value().reshape(2, 6)
-        measured = np.stack([self._measured[i].Eval(context) for i in range(2)])
+        measured, desired = self._measured_buf, self._desired_buf
+        for i in range(2):
+            measured[i] = self._measured[i].Eval(context)
+            desired[i] = self._desired[i].Eval(context)
         filt = low_pass_step(filt, measured, self._dt, cfg.wrench_filter_period)
-        desired = np.stack([self._desired[i].Eval(context) for i in range(2)])
         corr, rate = damping_step(cfg, self._dt, context.get_discrete_state(self._corr).get_value(), contact,
                                   desired, filt)
         discrete_state.get_mutable_vector(self._corr).get_mutable_value()[:] = corr

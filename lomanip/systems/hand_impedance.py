@@ -20,7 +20,7 @@ from pydrake.systems.framework import LeafSystem
 from lomanip.config import HandImpedanceConfig, validate_impedance
 from lomanip.dcm_control import low_pass_step
 from lomanip.dynamics import unpack_hand_wrenches
-from lomanip.spatial import rotation_exp, rotation_rpy, rpy_from_rotation
+from lomanip.spatial import clamp, rotation_exp, rotation_rpy, rpy_from_rotation
 
 HANDS = ("left", "right")
 
@@ -30,7 +30,7 @@ def impedance_step(cfg: HandImpedanceConfig, dt: float, p: np.ndarray, dp: np.nd
     M, D, K, Kf = (np.asarray(getattr(cfg, n), float) for n in ("mass", "damper", "spring", "wrench_gain"))
     ddp = (Kf * wrench_error - D * dp - K * p) / M
     dp = dp + dt * ddp
-    p = np.clip(p + dt * dp, -cfg.max_offset, cfg.max_offset)
+    p = clamp(p + dt * dp, -cfg.max_offset, cfg.max_offset)
     return p, dp
 
 

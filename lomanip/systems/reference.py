@@ -40,17 +40,12 @@ class ReferenceGenerator(LeafSystem):
         self._remaining = np.stack([plan.feet[f]["swing_remaining"] for f in FEET], axis=1)
         time_only = {self.time_ticket()}
 
-        def horizon(name, flat, width):
-            self.DeclareVectorOutputPort(
-                name,
-                width * (n_h + 1),
-                lambda context, output: self._calc_horizon(context, output, flat, width),
-                prerequisites_of_calc=time_only,
-            )
-
-        horizon("zmp_ref_horizon", self._zmp_flat, 2)
-        horizon("kappa_horizon", plan.kappa, 1)
-        horizon("gamma_horizon", self._gamma_flat, 2)
+        # the three horizons are slices of one bundle (one callback per tick, see lomanip.systems.bundle)
+        self._horizons = ((self._zmp_flat, 2), (plan.kappa, 1), (self._gamma_flat, 2))
+        self._horizon_layout, _ = declare_bundle(
+            self, {"zmp_ref_horizon": 2 * (n_h + 1), "kappa_horizon": n_h + 1, "gamma_horizon": 2 * (n_h + 1)},
+            self._calc_horizons, time_only, bundle="horizons",
+        )
         now = {"zmp_ref": plan.zmp, "ext_zmp_ref": plan.ext_zmp, "kappa": plan.kappa, "gamma": plan.gamma}
         for f in FEET:
             now[f"{f}_foot_pose"] = plan.feet[f]["pose"]
@@ -65,9 +60,14 @@ class ReferenceGenerator(LeafSystem):
         self._now = np.ascontiguousarray(np.concatenate(columns, axis=1))
         declare_bundle(self, {name: c.shape[1] for name, c in zip(now, columns)}, self._calc_now, time_only)
 
-    def _calc_horizon(self, context, output, flat: np.ndarray, width: int) -> None:
+    def _calc_horizons(self, context, output) -> None:
         k = self.plan.index(context.get_time())
-        output.get_mutable_value()[:] = flat[width * k : width * (k + self._n_h + 1)]
+        v = output.get_mutable_value()
+        i = 0
+        for flat, width in self._horizons:
+            n = width * (self._n_h + 1)
+            v[i : i + n] = flat[width * k : width * k + n]
+            i += n
 
     def _calc_now(self, context, output) -> None:
         output.get_mutable_value()[:] = self._now[self.plan.index(context.get_time())]

@@ -30,6 +30,7 @@ from lomanip import dcm_control as dc
 from lomanip.config import StConfig, validate_st
 from lomanip.dynamics import unpack_hand_wrenches, zmp_scale_offset_arrays
 from lomanip.systems.bundle import BundleTaps, declare_bundle
+from lomanip.spatial import clamp
 from lomanip.systems.filters import DiscreteLowPass
 
 KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 3d's model ends at kappa = 0)
@@ -78,8 +79,8 @@ class ForceErrorFilter(LeafSystem):
         v[0:2] = gamma
         v[2] = kappa
         v[3:5] = err
-        v[5:7] = np.clip(low, -lim, lim)  # gamma_bar_L
-        v[7:9] = np.clip(err - low, -lim, lim)  # gamma_bar_H = gamma_bar - gamma_bar_L, eq. (17)
+        v[5:7] = clamp(low, -lim, lim)  # gamma_bar_L
+        v[7:9] = clamp(err - low, -lim, lim)  # gamma_bar_H = gamma_bar - gamma_bar_L, eq. (17)
         v[9:11] = low  # the filter's state (mc_rtc clamps the outputs, not the filter)
 
 
@@ -135,7 +136,7 @@ class DcmFeedback(LeafSystem):
         integral = context.get_discrete_state(self._integral).get_value()
         err = self._bundle.Eval(context)[self._layout["dcm_error"]]
         rate = err - integral / st.integral_leak_period if st.integral_leak_period > 0.0 else err
-        new = np.clip(integral + self._dt * rate, -st.integral_limit, st.integral_limit)  # anti-windup
+        new = clamp(integral + self._dt * rate, -st.integral_limit, st.integral_limit)  # anti-windup
         discrete_state.get_mutable_vector(self._integral).get_mutable_value()[:] = new
 
     def _calc_bundle(self, context, output):

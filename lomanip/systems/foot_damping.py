@@ -111,16 +111,15 @@ class FootDampingControl(LeafSystem):
         for i, f in enumerate(FEET):
             ref = self._pose[i].Eval(context)
             R_ref = rotation_rpy(ref[3:])
-            pose = out[lay[f"{f}_foot_pose_command"]]
+            pose = out[lay[f"{f}_foot_pose_command"]]  # a view into the bundle
             pose[:3] = ref[:3]
             pose[2] += corr[4 + i]
             if corr[2 * i] == 0.0 and corr[2 * i + 1] == 0.0:
                 pose[3:] = ref[3:]
             else:  # tilt about the sole's own x, y axes
                 pose[3:] = rpy_from_rotation(R_ref @ rotation_rpy((corr[2 * i], corr[2 * i + 1], 0.0)))
-            out[lay[f"{f}_foot_pose_command"]] = pose
-            vel = self._vel[i].Eval(context).copy()
+            vel = out[lay[f"{f}_foot_velocity_command"]]  # views into the bundle
+            vel[:] = self._vel[i].Eval(context)
             vel[2] += rate[4 + i]
             vel[3:] += R_ref @ np.array([rate[2 * i], rate[2 * i + 1], 0.0])
-            out[lay[f"{f}_foot_velocity_command"]] = vel
         out[lay["corrections"]] = corr

@@ -5,7 +5,8 @@
 
 Same model and contact settings for both: (1) the plant alone, its PD actuators holding the nominal posture; (2) the
 closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_step (1 ms), controller at pg.dt (2 ms).
-Real-time factors are medians over the repeats; the ratio is of the median wall times. A last closed-loop run with
+Real-time factors are medians over the repeats; the ratio is of the median wall times (and, less sensitive to other
+load on the machine, of the median CPU times of this process). A last closed-loop run with
 every block's callbacks timed (lomanip.timing.BlockTimer) gives each block's median exclusive time per controller tick.
 """
 
@@ -23,19 +24,23 @@ from lomanip.overrides import apply_overrides
 from lomanip.timing import BlockTimer
 
 
-def plant_only_wall(cfg, duration: float) -> float:
+def plant_only_wall(cfg, duration: float) -> tuple[float, float]:
+    """(wall, CPU) seconds of the plant alone simulating ``duration``."""
     diagram, _ = build_plant_only(cfg)
     sim = Simulator(diagram)
     sim.Initialize()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sim.AdvanceTo(duration)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
-def closed_loop_wall(cfg, duration: float) -> tuple[float, bool]:
+def closed_loop_wall(cfg, duration: float) -> tuple[float, float, bool]:
+    """(wall, CPU, fell) of the closed loop simulating ``duration`` (CPU time includes the loop's setup in
+    ``simulate``, a few ms)."""
     loop = build_closed_loop(cfg)
+    c0 = time.process_time()
     _, info = loop.simulate(duration)
-    return info["wall_time"], info["fell"]
+    return info["wall_time"], time.process_time() - c0, info["fell"]
 
 
 def main(argv=None):
@@ -47,12 +52,15 @@ def main(argv=None):
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), args.set)
-    plant_walls, loop_walls = [], []
+    plant_walls, loop_walls, plant_cpu, loop_cpu = [], [], [], []
     fell = False
     for _ in range(args.repeats):  # interleaved, so that machine noise hits both alike
-        plant_walls.append(plant_only_wall(cfg, args.duration))
-        wall, f = closed_loop_wall(cfg, args.duration)
+        wall, cpu = plant_only_wall(cfg, args.duration)
+        plant_walls.append(wall)
+        plant_cpu.append(cpu)
+        wall, cpu, f = closed_loop_wall(cfg, args.duration)
         loop_walls.append(wall)
+        loop_cpu.append(cpu)
         fell |= f
     d = args.duration
     res = {
@@ -64,9 +72,12 @@ def main(argv=None):
         "plant_only_rtf": d / float(np.median(plant_walls)),
         "closed_loop_rtf": d / float(np.median(loop_walls)),
         "closed_over_plant_wall_ratio": float(np.median(loop_walls) / np.median(plant_walls)),
+        "closed_over_plant_cpu_ratio": float(np.median(loop_cpu) / np.median(plant_cpu)),
         "closed_loop_fell": fell,
         "plant_only_walls_s": plant_walls,
         "closed_loop_walls_s": loop_walls,
+        "plant_only_cpu_s": plant_cpu,
+        "closed_loop_cpu_s": loop_cpu,
     }
     ticks = int(round(d / cfg.pg.dt))
     with BlockTimer(cfg.pg.dt) as timer:
@@ -76,7 +87,8 @@ def main(argv=None):
     res["python_controller_median_us_per_tick"] = sum(v for k, v in res["block_median_us_per_tick"].items()
                                                       if not k.startswith("st."))
     print(f"plant only: real-time factor {res['plant_only_rtf']:.2f}; closed loop ({args.scenario}): "
-          f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f}")
+          f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f} "
+          f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f})")
     print("median exclusive time per 2 ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")

@@ -12,11 +12,14 @@ from collections import defaultdict
 
 import numpy as np
 
+from lomanip.systems.contact import TouchdownDetector
 from lomanip.systems.diff_ik import DifferentialIK
 from lomanip.systems.estimator import StateEstimator
 from lomanip.systems.foot_damping import FootDampingControl
+from lomanip.systems.hand_impedance import HandImpedanceControl
 from lomanip.systems.loads import WrenchLoads
 from lomanip.systems.logger import TickLogger
+from lomanip.systems.object_observer import ObjectObserver
 from lomanip.systems.pattern_generator import PreviewControlPG
 from lomanip.systems.reference import ReferenceGenerator
 from lomanip.systems.sensors import ForceTorqueSensor
@@ -35,6 +38,9 @@ BLOCKS = {
     "diff_ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor")),
     "estimator": (StateEstimator, ("_calc",)),
     "ft_sensors": (ForceTorqueSensor, ("_calc",)),
+    "touchdown": (TouchdownDetector, ("_calc",)),
+    "hand_impedance": (HandImpedanceControl, ("_update", "_calc_bundle")),
+    "cart_observer": (ObjectObserver, ("_calc",)),
     "loads": (WrenchLoads, ("_calc",)),
     "logger": (TickLogger, ("_record",)),
 }

@@ -21,13 +21,21 @@ from lomanip.config import HandImpedanceConfig, validate_impedance
 from lomanip.dcm_control import low_pass_step
 from lomanip.dynamics import unpack_hand_wrenches
 from lomanip.spatial import clamp, rotation_exp, rotation_rpy, rpy_from_rotation
+from lomanip.systems.bundle import declare_bundle
 
 HANDS = ("left", "right")
 
 
-def impedance_step(cfg: HandImpedanceConfig, dt: float, p: np.ndarray, dp: np.ndarray, wrench_error: np.ndarray):
-    """One semi-implicit Euler step of M ddp + D dp + K p = K_f e (6-vectors, angular first). Returns (p, dp)."""
-    M, D, K, Kf = (np.asarray(getattr(cfg, n), float) for n in ("mass", "damper", "spring", "wrench_gain"))
+def impedance_gains(cfg: HandImpedanceConfig) -> tuple[np.ndarray, ...]:
+    """(M, D, K, K_f) as 6-vectors (angular first)."""
+    return tuple(np.asarray(getattr(cfg, n), float) for n in ("mass", "damper", "spring", "wrench_gain"))
+
+
+def impedance_step(cfg: HandImpedanceConfig, dt: float, p: np.ndarray, dp: np.ndarray, wrench_error: np.ndarray,
+                   gains: tuple | None = None):
+    """One semi-implicit Euler step of M ddp + D dp + K p = K_f e (6-vectors, angular first). Returns (p, dp).
+    ``gains``: ``impedance_gains(cfg)``, precomputed by callers that step every tick."""
+    M, D, K, Kf = gains or impedance_gains(cfg)
     ddp = (Kf * wrench_error - D * dp - K * p) / M
     dp = dp + dt * ddp
     p = clamp(p + dt * dp, -cfg.max_offset, cfg.max_offset)
@@ -45,12 +53,10 @@ class HandImpedanceControl(LeafSystem):
         self._active = self.DeclareVectorInputPort("hands_active", 2)
         self._x = self.DeclareDiscreteState(36)  # per hand: p (6), dp (6), filtered measured wrench (6)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+        self._gains = impedance_gains(cfg)
         prereq = {self.discrete_state_ticket(self._x), self._pose[0].ticket(), self._pose[1].ticket()}
-        for i, h in enumerate(HANDS):
-            self.DeclareVectorOutputPort(f"{h}_hand_pose_command", 6,
-                                         lambda c, o, i=i: self._calc_pose(c, o, i), prerequisites_of_calc=prereq)
-        self.DeclareVectorOutputPort("offsets", 12, self._calc_offsets,
-                                     prerequisites_of_calc={self.discrete_state_ticket(self._x)})
+        sizes = {f"{h}_hand_pose_command": 6 for h in HANDS} | {"offsets": 12}
+        self._layout, _ = declare_bundle(self, sizes, self._calc_bundle, prereq)
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
@@ -66,21 +72,21 @@ class HandImpedanceControl(LeafSystem):
             R = rotation_rpy(self._pose[i].Eval(context)[3:])
             err_w = filt - self._ref[i].Eval(context)
             err = np.concatenate([R.T @ err_w[:3], R.T @ err_w[3:]])  # in the hand frame
-            new[i, 0], new[i, 1] = impedance_step(self.cfg, self._dt, x[i, 0], x[i, 1], err)
+            new[i, 0], new[i, 1] = impedance_step(self.cfg, self._dt, x[i, 0], x[i, 1], err, self._gains)
             new[i, 2] = filt
         discrete_state.get_mutable_vector(self._x).get_mutable_value()[:] = new.ravel()
 
-    def _calc_pose(self, context, output, i):
-        p = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)[i, 0]
-        ref = self._pose[i].Eval(context)
-        v = output.get_mutable_value()
-        if not p.any():
-            v[:] = ref
-            return
-        R = rotation_rpy(ref[3:])
-        v[:3] = ref[:3] + R @ p[3:]
-        v[3:] = rpy_from_rotation(R @ rotation_exp(p[:3]))
-
-    def _calc_offsets(self, context, output):
+    def _calc_bundle(self, context, output):
         x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
-        output.get_mutable_value()[:] = x[:, 0].ravel()
+        out = output.get_mutable_value()
+        for i, h in enumerate(HANDS):
+            p = x[i, 0]
+            ref = self._pose[i].Eval(context)
+            v = out[self._layout[f"{h}_hand_pose_command"]]  # a view into the bundle
+            if not p.any():
+                v[:] = ref
+                continue
+            R = rotation_rpy(ref[3:])
+            v[:3] = ref[:3] + R @ p[3:]
+            v[3:] = rpy_from_rotation(R @ rotation_exp(p[:3]))
+        out[self._layout["offsets"]] = x[:, 0].ravel()

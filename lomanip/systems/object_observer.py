@@ -11,22 +11,19 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
+from lomanip.systems.bundle import declare_bundle
+
 
 class ObjectObserver(LeafSystem):
     def __init__(self):
         super().__init__()
         self._state = self.DeclareVectorInputPort("state", 13)
-        self.DeclareVectorOutputPort("pose", 6, self._calc_pose, prerequisites_of_calc={self._state.ticket()})
-        self.DeclareVectorOutputPort("velocity", 6, self._calc_vel, prerequisites_of_calc={self._state.ticket()})
+        declare_bundle(self, {"pose": 6, "velocity": 6}, self._calc, {self._state.ticket()})
 
-    def _calc_pose(self, context, output):
+    def _calc(self, context, output):
         x = self._state.Eval(context)
         v = output.get_mutable_value()
         v[:3] = x[4:7]
-        v[3:] = RollPitchYaw(Quaternion(x[:4] / np.linalg.norm(x[:4]))).vector()
-
-    def _calc_vel(self, context, output):
-        x = self._state.Eval(context)
-        v = output.get_mutable_value()
-        v[:3] = x[10:13]
-        v[3:] = x[7:10]
+        v[3:6] = RollPitchYaw(Quaternion(x[:4] / np.linalg.norm(x[:4]))).vector()
+        v[6:9] = x[10:13]
+        v[9:12] = x[7:10]

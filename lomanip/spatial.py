@@ -7,17 +7,20 @@ import math
 import numpy as np
 
 
-def rotation_rpy(rpy) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll)."""
+def _rpy_entries(rpy) -> tuple:
+    """Rows of R = Rz(yaw) Ry(pitch) Rx(roll) as tuples of floats."""
     r, p, y = rpy
     cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr],
-            [sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr],
-            [-sp_, cp * sr, cp * cr],
-        ]
+    return (
+        (cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr),
+        (sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr),
+        (-sp_, cp * sr, cp * cr),
     )
+
+
+def rotation_rpy(rpy) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return np.array(_rpy_entries(rpy))
 
 
 def clamp(x, lo, hi) -> np.ndarray:
@@ -68,13 +71,7 @@ def rotation_log(R: np.ndarray) -> np.ndarray:
 def orientation_error(rpy, R: np.ndarray) -> np.ndarray:
     """Rotation vector of R_t R^T with R_t = rotation_rpy(rpy): the world-frame rotation taking R to the target
     (what ``rotation_log(rotation_rpy(rpy) @ R.T)`` gives, in float arithmetic: a few microseconds)."""
-    r, p, y = rpy
-    cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    t = (
-        (cy * cp, cy * sp_ * sr - sy * cr, cy * sp_ * cr + sy * sr),
-        (sy * cp, sy * sp_ * sr + cy * cr, sy * sp_ * cr - cy * sr),
-        (-sp_, cp * sr, cp * cr),
-    )
+    t = _rpy_entries(rpy)
     m = R.tolist()
     e = [t[i][0] * m[j][0] + t[i][1] * m[j][1] + t[i][2] * m[j][2] for i in range(3) for j in range(3)]
     return _log_entries(*e)

@@ -42,7 +42,7 @@ class ReferenceGenerator(LeafSystem):
 
         # the three horizons are slices of one bundle (one callback per tick, see lomanip.systems.bundle)
         self._horizons = ((self._zmp_flat, 2), (plan.kappa, 1), (self._gamma_flat, 2))
-        self._horizon_layout, _ = declare_bundle(
+        declare_bundle(
             self, {"zmp_ref_horizon": 2 * (n_h + 1), "kappa_horizon": n_h + 1, "gamma_horizon": 2 * (n_h + 1)},
             self._calc_horizons, time_only, bundle="horizons",
         )

@@ -29,8 +29,8 @@ from pydrake.systems.primitives import DiscreteDerivative
 from lomanip import dcm_control as dc
 from lomanip.config import StConfig, validate_st
 from lomanip.dynamics import unpack_hand_wrenches, zmp_scale_offset_arrays
-from lomanip.systems.bundle import BundleTaps, declare_bundle
 from lomanip.spatial import clamp
+from lomanip.systems.bundle import BundleTaps, declare_bundle
 from lomanip.systems.filters import DiscreteLowPass
 
 KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 3d's model ends at kappa = 0)
@@ -206,9 +206,7 @@ class DcmStabilizer(Diagram):
         validate_st(st)
         self.st = st
         b = DiagramBuilder()
-        hand = b.AddNamedSystem(
-            "hand_filter", DiscreteLowPass(18, dt, st.hand_wrench_filter_period)
-        )
+        hand = b.AddNamedSystem("hand_filter", DiscreteLowPass(18, dt, st.hand_wrench_filter_period))
         force = b.AddNamedSystem("force_error", ForceErrorFilter(mass, dt, st.gamma_split_period, st.gamma_limit))
         rate = b.AddNamedSystem("gamma_high_rate", DiscreteDerivative(2, dt))
         fb = b.AddNamedSystem("dcm_feedback", DcmFeedback(st, dt, omega))

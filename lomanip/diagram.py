@@ -89,6 +89,8 @@ def add_tick_logger(builder: DiagramBuilder, systems: dict, channels: dict, peri
     sizes, sources = {}, []
     for key, ports in channels.items():
         for port in ports:
+            if f"{key}.{port}" in sizes:  # listed twice: logged once
+                continue
             out = tap(systems[key], port)
             sizes[f"{key}.{port}"] = out.size()
             sources.append(out)

@@ -207,6 +207,7 @@ class WrenchDistributor:
         self._free = np.array([j for i in range(2) if contact[i] for j in range(6 * i, 6 * i + 6)])
         self._positions = positions.copy()
         self._geometry = (self._support_key(poses, contact), contact)
+        self._pose_key = poses.tobytes()
         self._ratio = None
         self._osqp_dirty_A = self._sat_dirty = True
 
@@ -251,6 +252,10 @@ class WrenchDistributor:
             self._set_ratio(ratio)
         x = self._Z @ w
         if self.always_osqp or not self._feasible(x, contact):
+            if self._pose_key != poses.tobytes():  # OSQP's matrices also hold the swinging foot's (zero) columns
+                self._set_geometry(poses, contact)
+                self._set_ratio(ratio)
+                x = self._Z @ w
             x, status, saturated = self._solve_osqp(w, x, contact)
         else:
             status, saturated = "closed form", False
@@ -340,8 +345,8 @@ class WrenchDistributor:
 
     @staticmethod
     def _support_key(poses: np.ndarray, contact) -> bytes:
-        """What the matrices depend on: the poses of the feet in contact (a swinging foot carries no wrench, so its
-        moving reference does not refactorise anything)."""
+        """What the closed form depends on: the poses of the feet in contact (a swinging foot carries no wrench, so its
+        moving reference does not refactorise the closed form; the OSQP path refreshes the full geometry)."""
         return poses[0].tobytes() if not contact[1] else poses[1].tobytes() if not contact[0] else poses.tobytes()
 
     @staticmethod

@@ -77,3 +77,15 @@ def test_tick_logger_splits_the_multiplexed_row_into_its_channels():
     np.testing.assert_allclose(ch["two.c"], np.stack([3.0 * t, 4.0 * t], axis=1))
     np.testing.assert_allclose(ch["const"], np.tile([7.0, 8.0], (10, 1)))
     np.testing.assert_allclose(ch["two.plain"][:, 0], -t)
+
+
+def test_two_taps_on_one_builder_share_the_demultiplexer():
+    b = DiagramBuilder()
+    sys = b.AddNamedSystem("two", TwoBundles())
+    first, second = BundleTaps(b), BundleTaps(b)
+    assert first(sys, "a").get_system() is second(sys, "b").get_system()
+    b.ExportOutput(second(sys, "b"), "b")
+    diagram = b.Build()  # no duplicate subsystem names
+    ctx = diagram.CreateDefaultContext()
+    ctx.SetTime(2.0)
+    np.testing.assert_array_equal(diagram.get_output_port(0).Eval(ctx), [4.0])

@@ -186,3 +186,30 @@ def test_leaf_system_ports():
     cop = sys.GetOutputPort("left_cop").Eval(ctx)
     np.testing.assert_allclose(cop, [-sole[1] / sole[5], sole[0] / sole[5]], rtol=1e-12)
     assert sys.GetOutputPort("saturated").Eval(ctx)[0] == 0.0
+
+
+def test_a_moving_swing_foot_refactorises_nothing_but_osqp_sees_the_current_feet():
+    """Single support with the swing foot's reference moving every tick: the closed form is not rebuilt (its matrices
+    depend on the support foot only); when OSQP runs, its net-wrench map is that of the current poses, and the
+    solution equals a fresh distributor's."""
+    wd = WrenchDistributor(WrenchQpConfig(friction=MU), X, Y)
+    builds = []
+    rebuild = wd._set_geometry
+    wd._set_geometry = lambda poses, contact: (builds.append(poses.copy()), rebuild(poses, contact))
+    support = np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.2])
+    inside = np.concatenate([np.cross([0.0, 0.1, 0.0], [0.0, 0.0, MG]), [0.0, 0.0, MG]])
+    outside = np.concatenate([np.cross([0.3, 0.1, 0.0], [0.0, 0.0, MG]), [0.0, 0.0, MG]])  # CoP beyond the toe
+    for k in range(20):
+        swing = np.array([0.1 * k / 20, -0.1, 0.05, 0.0, 0.1 * k / 20, 0.0])
+        poses = np.stack([support, swing])
+        sol = wd.solve(inside, poses, (True, False))
+        assert sol.status == "closed form"
+        np.testing.assert_array_equal(sol.world[1], 0.0)
+    assert len(builds) == 1
+    swing = np.array([0.2, -0.1, 0.05, 0.1, 0.2, 0.3])
+    poses = np.stack([support, swing])
+    sol = wd.solve(outside, poses, (True, False))
+    assert sol.status != "closed form" and len(builds) == 2
+    np.testing.assert_array_equal(builds[-1], poses)
+    fresh = WrenchDistributor(WrenchQpConfig(friction=MU), X, Y).solve(outside, poses, (True, False))
+    np.testing.assert_allclose(sol.world, fresh.world, atol=1e-6)

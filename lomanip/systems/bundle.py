@@ -55,9 +55,12 @@ class BundleTaps:
             return system.GetOutputPort(name)
         key = f"{system.get_name()}_{bundle}"
         if key not in self._demux:
-            sizes = [sl.stop - sl.start for sl in layout.values()]
-            demux = self._builder.AddNamedSystem(key, Demultiplexer(sizes))
-            self._builder.Connect(system.GetOutputPort(bundle), demux.get_input_port())
+            if self._builder.HasSubsystemNamed(key):  # made by another BundleTaps on this builder
+                demux = self._builder.GetSubsystemByName(key)
+            else:
+                sizes = [sl.stop - sl.start for sl in layout.values()]
+                demux = self._builder.AddNamedSystem(key, Demultiplexer(sizes))
+                self._builder.Connect(system.GetOutputPort(bundle), demux.get_input_port())
             self._demux[key] = (demux, {n: i for i, n in enumerate(layout)})
         demux, index = self._demux[key]
         return demux.get_output_port(index[name])

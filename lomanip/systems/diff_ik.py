@@ -109,6 +109,10 @@ class WholeBodyIK:
         self.q_nominal = np.asarray(q_nominal, float).copy()
         self._W = plant.world_frame()
         self._origin = np.zeros(3)
+        bases = [plant.get_body(i) for i in plant.GetFloatingBaseBodies()]
+        if len(bases) != 1 or bases[0].floating_velocities_start_in_v() != 0:
+            raise ValueError("WholeBodyIK: the control plant must hold one free body, the robot's floating base, with "
+                             "its velocities first (the CoM Jacobian reads the mass matrix's base rows)")
         self._inv_mass = 1.0 / plant.CalcTotalMass(self.ctx)
         lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
         margin = math.radians(cfg.joint_limit_margin_deg)

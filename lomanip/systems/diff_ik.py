@@ -150,9 +150,9 @@ class WholeBodyIK:
         self._w[3:15] = cfg.weight_foot
         self._w[27:30] = cfg.weight_base
         self._w[30:33] = cfg.weight_torso
-        self._sole_frames = [robot.sole_frames[s] for s in FEET]
-        self._gripper_frames = [robot.gripper_frames[s] for s in HANDS]
-        self._upright_frames = [robot.base_body.body_frame(), robot.torso_frame]
+        self._sole_frames = [self._frames[f"{s}_sole"] for s in FEET]
+        self._gripper_frames = [self._frames[f"{s}_gripper"] for s in HANDS]
+        self._upright_frames = [self._frames["base"], self._frames["torso"]]
 
     # -------------------------------------------------------------------- kinematics
     def set_q(self, q: np.ndarray) -> None:

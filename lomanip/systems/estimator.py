@@ -85,10 +85,9 @@ class StateEstimator(LeafSystem):
             v[lay[f"{side}_foot_wrench_sole"]] = np.concatenate([tau_sole, f_s])
             f_w = R @ f_s
             p_sole = p + R @ off
-            pose = v[lay[f"{side}_sole_pose"]]
+            pose = v[lay[f"{side}_sole_pose"]]  # views into the bundle
             pose[:3] = p_sole
             pose[3:] = rpy_from_rotation(R)
-            v[lay[f"{side}_sole_pose"]] = pose
             fz[i] = f_s[2]
             cop = v[lay[f"{side}_cop"]]
             if f_s[2] > LOADED:
@@ -98,7 +97,6 @@ class StateEstimator(LeafSystem):
                 f_net += f_w
             else:
                 cop[:] = p_sole[:2]
-            v[lay[f"{side}_cop"]] = cop
         v[lay["foot_forces"]] = fz
         if f_net[2] > LOADED:
             v[lay["zmp"]] = dynamics.wrench_zmp(n_net, f_net)
@@ -123,4 +121,3 @@ class StateEstimator(LeafSystem):
         base = v[lay["base_pose"]]
         base[:3] = Xb.translation()
         base[3:] = rpy_from_rotation(Xb.rotation().matrix())
-        v[lay["base_pose"]] = base

@@ -32,12 +32,10 @@ class ReferenceGenerator(LeafSystem):
         self._n_h = n_h
         self._zmp_flat = np.ascontiguousarray(plan.zmp).ravel()
         self._gamma_flat = np.ascontiguousarray(plan.gamma).ravel()
-        self._hand_wrench = {}
+        hand_wrench = {}
         for h in HANDS:
             w = np.concatenate([plan.hands[h]["moment"], plan.hands[h]["force"]], axis=1)
-            self._hand_wrench[h] = w * plan.hands[h]["contact"][:, None]
-        self._contact = np.stack([plan.feet[f]["contact"] for f in FEET], axis=1).astype(float)
-        self._remaining = np.stack([plan.feet[f]["swing_remaining"] for f in FEET], axis=1)
+            hand_wrench[h] = w * plan.hands[h]["contact"][:, None]
         time_only = {self.time_ticket()}
 
         # the three horizons are slices of one bundle (one callback per tick, see lomanip.systems.bundle)
@@ -50,11 +48,11 @@ class ReferenceGenerator(LeafSystem):
         for f in FEET:
             now[f"{f}_foot_pose"] = plan.feet[f]["pose"]
             now[f"{f}_foot_velocity"] = plan.feet[f]["velocity"]
-        now["contact_phase"] = self._contact
-        now["swing_remaining"] = self._remaining
+        now["contact_phase"] = np.stack([plan.feet[f]["contact"] for f in FEET], axis=1).astype(float)
+        now["swing_remaining"] = np.stack([plan.feet[f]["swing_remaining"] for f in FEET], axis=1)
         for h in HANDS:
             now[f"{h}_hand_pose"] = plan.hands[h]["pose"]
-            now[f"{h}_hand_wrench"] = self._hand_wrench[h]
+            now[f"{h}_hand_wrench"] = hand_wrench[h]
         # every "now" signal is a slice of one row of this table (one bundle, see lomanip.systems.bundle)
         columns = [a.reshape(len(a), -1) for a in now.values()]
         self._now = np.ascontiguousarray(np.concatenate(columns, axis=1))

@@ -224,7 +224,7 @@ class StConfig:
     k_i: float = 0.0
     k_d: float = 0.0
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = 22.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py
+    zmp_lag_rho: float = 132.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (tests/test_zmp_lag.py)
     integral_leak_period: float = 0.0  # 0: pure integral
     integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
     hand_wrench_filter_period: float = 0.05
@@ -287,6 +287,7 @@ class IkConfig:
     joint_limit_margin_deg: float = 1.0
     velocity_limit_scale: float = 1.0
     anchor_period: float = 0.1  # s; 0: the control robot is never re-anchored to the measured stance feet
+    torque_feedforward: bool = True  # joint servo feed-forward: static torques of the planned contact wrenches
 
 
 @dataclass

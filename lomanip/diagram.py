@@ -472,6 +472,10 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         S["cart"] = builder.AddNamedSystem("cart_observer", ObjectObserver())
         builder.Connect(plant.get_state_output_port(cart.instance), S["cart"].get_input_port())
     builder.Connect(tap(S["ik"], "desired_state"), plant.get_desired_state_input_port(robot.instance))
+    for s in FEET:
+        builder.Connect(tap(S["qp"], f"{s}_foot_wrench"), S["ik"].GetInputPort(f"{s}_foot_wrench"))
+    builder.Connect(tap(S["st"], "hand_wrenches_filtered"), S["ik"].GetInputPort("hand_wrenches"))
+    builder.Connect(tap(S["ik"], "feedforward_torque"), plant.get_actuation_input_port(robot.instance))
 
     sources = []
     loads = body_loads(cfg, plant, robot)

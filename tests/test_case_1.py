@@ -22,9 +22,6 @@ def test_full_method_does_not_fall_and_leans_by_minus_gamma(runs):
     assert m["com_offset_x"] == pytest.approx(m["expected_com_offset_x"], rel=0.10)
 
 
-@pytest.mark.xfail(strict=True, reason="measured 0.0116 m: about half of the squared deviation comes from the 60 ms "
-                                       "after each touchdown, the rest from a steady 6.6 mm DCM lag in single support "
-                                       "that the paper's proportional-only ST leaves; see README, test case 1")
 def test_full_method_keeps_the_zmp_on_the_reference(runs):
     _, m = runs["full"]
     assert m["zmp_x_rms_dev"] <= 0.01

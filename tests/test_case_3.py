@@ -34,7 +34,7 @@ def test_compensation_reduces_zmp_error(runs):
         assert window(runs, "off", p)["zmp_err_rms"] > window(runs, "on", p)["zmp_err_rms"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured off/on 1.6x, 1.1x, 0.8x at 2, 5, 10 s: the position-controlled robot "
+@pytest.mark.xfail(strict=True, reason="measured off/on 1.7x, 0.9x, 0.7x at 2, 5, 10 s: the position-controlled robot "
                                        "holds its CoM on the plan without compensation, and the CoM strategy moves it "
                                        "away from c^d on purpose; see the issue note")
 def test_compensation_reduces_com_error(runs):

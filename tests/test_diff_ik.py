@@ -137,3 +137,68 @@ def test_leaf_system_outputs_the_control_robot_joints_in_actuator_order(robot):
         joint = robot.plant.GetJointByName(name)
         assert x[k] == robot.q_nominal[joint.position_start()]
     assert np.all(x[len(robot.joint_names):] == 0.0)
+
+
+def test_static_torques_are_drakes_inverse_dynamics_at_rest(robot):
+    """static_torques = -(tau_g + sum J^T W) at the solve's configuration: Drake's inverse dynamics with zero velocity
+    and acceleration, gravity and the wrenches applied at the sole and gripper frame origins."""
+    from pydrake.multibody.tree import MultibodyForces
+
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    targets = nominal_targets(ik, robot)
+    rng = np.random.default_rng(7)
+    q = robot.q_nominal.copy()
+    q[7:] += rng.normal(0.0, 0.05, q.size - 7)
+    ik.solve(q, targets)
+    feet, hands = rng.normal(0.0, 50.0, (2, 6)), rng.normal(0.0, 20.0, (2, 6))
+    tau = ik.static_torques(feet, hands)
+    plant, ctx, W = robot.plant, ik.ctx, robot.plant.world_frame()
+    forces = MultibodyForces(plant)
+    plant.CalcForceElementsContribution(ctx, forces)  # gravity (the only force element; v = 0)
+    frames = [robot.sole_frames[s] for s in FEET] + [robot.gripper_frames[s] for s in HANDS]
+    from pydrake.multibody.math import SpatialForce
+
+    for frame, w in zip(frames, [*feet, *hands]):
+        p_BF_W = frame.body().EvalPoseInWorld(ctx).rotation() @ frame.GetFixedPoseInBodyFrame().translation()
+        frame.body().AddInForce(ctx, p_BF_W, SpatialForce(w[:3], w[3:]), W, forces)
+    expected = plant.CalcInverseDynamics(ctx, np.zeros(plant.num_velocities()), forces)
+    np.testing.assert_allclose(tau, expected, atol=1e-9 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_leaf_system_feeds_forward_the_static_torques_in_actuator_order(robot, enabled):
+    """After one tick the ``feedforward_torque`` output is the static torques of the solve's configuration under the QP's
+    foot wrenches (feet in contact) and the hand wrenches, in actuator order; zero when ``torque_feedforward`` is off."""
+    cfg = IkConfig(torque_feedforward=enabled)
+    sys = DifferentialIK(robot, cfg, DT, robot.q_nominal, robot.q_nominal, np.array([0, 0, 0.825]))
+    ctx = sys.CreateDefaultContext()
+    ik = WholeBodyIK(robot, cfg, DT, robot.q_nominal)
+    t = nominal_targets(ik, robot)
+    sys.GetInputPort("com_target").FixValue(ctx, t.com)
+    for name in ("com_vel_target", "com_acc_command"):
+        sys.GetInputPort(name).FixValue(ctx, np.zeros(3))
+    sys.GetInputPort("hands_active").FixValue(ctx, np.ones(2))
+    sys.GetInputPort("contact_phase").FixValue(ctx, np.array([1.0, 0.0]))  # the right foot swings
+    feet = np.array([[1.0, -2.0, 0.5, 3.0, -1.0, 600.0], [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]])
+    hands = np.zeros((2, 9))
+    hands[:, 3:] = [[0.0, 1.0, 0.0, -30.0, 0.0, 0.0], [0.0, -1.0, 0.0, -30.0, 0.0, 0.0]]
+    for i, s in enumerate(FEET):
+        sys.GetInputPort(f"{s}_foot_pose").FixValue(ctx, t.foot_pose[i])
+        sys.GetInputPort(f"{s}_foot_velocity").FixValue(ctx, np.zeros(6))
+        sys.GetInputPort(f"{s}_sole_measured").FixValue(ctx, t.foot_pose[i])
+        sys.GetInputPort(f"{s}_foot_wrench").FixValue(ctx, feet[i])
+    for i, s in enumerate(HANDS):
+        sys.GetInputPort(f"{s}_hand_pose").FixValue(ctx, t.hand_pose[i])
+    sys.GetInputPort("hand_wrenches").FixValue(ctx, hands.ravel())
+    from pydrake.systems.analysis import Simulator
+
+    sim = Simulator(sys, ctx)
+    sim.AdvanceTo(0.5 * DT)  # the tick at t = 0
+    out = sys.GetOutputPort("feedforward_torque").Eval(ctx)
+    if not enabled:
+        assert np.all(out == 0.0)
+        return
+    ik.solve(robot.q_nominal, t)
+    tau = ik.static_torques(np.array([feet[0], np.zeros(6)]), hands[:, 3:])
+    for k, name in enumerate(robot.joint_names):
+        assert out[k] == pytest.approx(tau[robot.plant.GetJointByName(name).velocity_start()], abs=1e-9)

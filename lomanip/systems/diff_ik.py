@@ -12,7 +12,12 @@ solves the bounded QP. The control robot is integrated with the floating base's 
 exponential map.
 
 The ``DifferentialIK`` LeafSystem keeps the control robot's configuration as discrete state and outputs its joint
-positions and velocities to the plant's desired-state port (actuator order).
+positions and velocities to the plant's desired-state port (actuator order), and (``IkConfig.torque_feedforward``) the
+joint servo's feed-forward torque for the plant's actuation port: the static torques -(tau_g + sum_c J_c^T W_c) of the
+control robot's configuration under gravity, the QP's foot wrenches on the feet in contact and the (filtered) measured
+hand wrenches. With PD alone the joints yield under load by torque / Kp (at Kp 1e4 N m/rad a stance knee sags about
+9 mrad, a few mm of CoM); the feed-forward makes the servo hold the IK's posture under the planned loads, as the
+paper's stiff position-controlled robot does, without the stiffer gains that make touchdowns harder.
 
 Anchoring: the control robot is integrated open loop, while the real robot stands where its stance feet landed. The
 offset delta (xy; z is not anchored: it would follow the soles' contact penetration; low-passed with
@@ -256,6 +261,16 @@ class WholeBodyIK:
         v[6:] = clamp(v[6:], lo, hi)
         return v
 
+    def static_torques(self, foot_wrenches: np.ndarray, hand_wrenches: np.ndarray) -> np.ndarray:
+        """Generalized forces (nv) that hold the configuration of the last ``solve`` still under gravity and the given
+        contact wrenches, -(tau_g + sum_c J_c^T W_c): the static part of inverse dynamics. ``foot_wrenches`` (2, 6)
+        act on the soles, ``hand_wrenches`` (2, 6) on the grippers (world axes, moment about the frame origin, then
+        force); the Jacobians are the solve's (an inactive hand's rows are zero)."""
+        J = self._J
+        gen = self.plant.CalcGravityGeneralizedForces(self.ctx)
+        gen += J[3:15].T @ foot_wrenches.ravel() + J[15:27].T @ hand_wrenches.ravel()
+        return -gen
+
     def step(self, q: np.ndarray, t: IkTargets) -> tuple[np.ndarray, np.ndarray]:
         v = self.solve(q, t)
         return integrate_configuration(q, v, self.dt), v
@@ -264,10 +279,13 @@ class WholeBodyIK:
 class DifferentialIK(LeafSystem):
     """Inputs: ``com_target`` 3, ``com_vel_target`` 3, ``com_acc_command`` 3 (the ST's c'^d, dc'^d, ddc^c),
     ``{left,right}_foot_pose`` 6 / ``_velocity`` 6 (foot damping commands), ``{left,right}_hand_pose`` 6,
-    ``hands_active`` 2.
+    ``hands_active`` 2, ``{left,right}_sole_measured`` 6 (estimator), ``contact_phase`` 2,
+    ``{left,right}_foot_wrench`` 6 (the QP's, world axes, moment about the sole centre, force) and ``hand_wrenches`` 18
+    (world; per hand position, moment about it, force; acting on the robot) for the feed-forward (unconnected: zero).
     Outputs: ``desired_state`` 2 x 32 (joint q, v in actuator order, for the plant), ``q`` (control robot
-    configuration), ``com`` 3 (control robot CoM), ``com_command`` 6 (the CoM position and velocity the CoM task
-    tracked), ``task_errors`` 6 (CoM, soles, grippers position errors).
+    configuration), ``com_command`` 6 (the CoM position and velocity the CoM task tracked), ``task_errors`` 6 (CoM,
+    soles, grippers position errors), ``anchor_offset`` 3, ``feedforward_torque`` 32 (actuator order; zero when
+    ``torque_feedforward`` is off).
 
     ``IkConfig.com_mode``: 'integrate' tracks the CoM obtained by integrating the ST's ddc^c on the control robot
     (started from the target, so without feedback it reproduces c'^d); 'track' tracks c'^d, dc'^d directly.
@@ -292,19 +310,26 @@ class DifferentialIK(LeafSystem):
         for side in FEET:
             self._in[f"{side}_sole_measured"] = self.DeclareVectorInputPort(f"{side}_sole_measured", 6)
         self._in["contact_phase"] = self.DeclareVectorInputPort("contact_phase", 2)
+        for side in FEET:
+            self._in[f"{side}_foot_wrench"] = self.DeclareVectorInputPort(f"{side}_foot_wrench", 6)
+        self._in["hand_wrenches"] = self.DeclareVectorInputPort("hand_wrenches", 18)
         nq, nv = plant.num_positions(), plant.num_velocities()
         self._nq, self._nv = nq, nv
         # state: q, v, commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts, contact flags
-        x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(3), np.zeros(6), np.ones(2)])
+        nj = len(robot.joint_names)
+        x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(3), np.zeros(6), np.ones(2),
+                             np.zeros(nj)])
         self._x = self.DeclareDiscreteState(BasicVector(x0))
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         st = {self.discrete_state_ticket(self._x)}
-        nj = len(robot.joint_names)
         self.DeclareVectorOutputPort("desired_state", 2 * nj, self._calc_desired, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("q", nq, self._calc_q, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("com_command", 6, self._calc_com_cmd, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("task_errors", 6, self._calc_err, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("anchor_offset", 3, self._calc_anchor, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("feedforward_torque", nj, self._calc_ff, prerequisites_of_calc=st)
+        self._foot_w = np.zeros((2, 6))
+        self._hand_w = np.zeros((2, 6))
         self._foot = np.zeros((2, 6))
         self._foot_v = np.zeros((2, 6))
         self._hand = np.zeros((2, 6))
@@ -377,6 +402,20 @@ class DifferentialIK(LeafSystem):
         out[o : o + 3] = delta
         out[o + 3 : o + 9] = shifts.ravel()
         out[o + 9 : o + 11] = contact
+        if self.cfg.torque_feedforward:
+            out[o + 11 :] = self._feedforward(context, contact)
+
+    def _feedforward(self, context, contact) -> np.ndarray:
+        """The joint servo's feed-forward (actuator order): the static torques of the control robot's configuration
+        under gravity, the QP's foot wrenches (feet in contact) and the measured hand wrenches (unconnected: zero)."""
+        for i, side in enumerate(FEET):
+            port = self._in[f"{side}_foot_wrench"]
+            self._foot_w[i] = port.Eval(context) if contact[i] and port.HasValue(context) else 0.0
+        port = self._in["hand_wrenches"]
+        if port.HasValue(context):
+            h = port.Eval(context).reshape(2, 9)
+            self._hand_w[:] = h[:, 3:]
+        return self.ik.static_torques(self._foot_w, self._hand_w)[self._v_index]
 
     def _calc_desired(self, context, output):
         x = context.get_discrete_state(self._x).get_value()
@@ -396,6 +435,9 @@ class DifferentialIK(LeafSystem):
     def _calc_err(self, context, output):
         x = context.get_discrete_state(self._x).get_value()
         output.get_mutable_value()[:] = x[self._nq + self._nv + 6 : self._nq + self._nv + 12]
+
+    def _calc_ff(self, context, output):
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[self._nq + self._nv + 23 :]
 
     def _calc_anchor(self, context, output):
         output.get_mutable_value()[:] = self._tail(context.get_discrete_state(self._x).get_value())[0]

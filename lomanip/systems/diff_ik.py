@@ -119,6 +119,7 @@ class WholeBodyIK:
             raise ValueError("WholeBodyIK: the control plant must hold one free body, the robot's floating base, with "
                              "its velocities first (the CoM Jacobian reads the mass matrix's base rows)")
         self._inv_mass = 1.0 / plant.CalcTotalMass(self.ctx)
+        self._weight = plant.CalcTotalMass(self.ctx) * plant.gravity_field().gravity_vector()  # M g, world
         lo, hi = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
         margin = math.radians(cfg.joint_limit_margin_deg)
         self._q_lo = lo[7:] + margin
@@ -267,7 +268,9 @@ class WholeBodyIK:
         act on the soles, ``hand_wrenches`` (2, 6) on the grippers (world axes, moment about the frame origin, then
         force); the Jacobians are the solve's (an inactive hand's rows are zero)."""
         J = self._J
-        gen = self.plant.CalcGravityGeneralizedForces(self.ctx)
+        # gravity: tau_g = sum_i J_i^T m_i g = M J_com^T g, J_com being the solve's rows 0..2 (exact, and free here:
+        # Drake's CalcGravityGeneralizedForces costs 20 us per tick)
+        gen = J[0:3].T @ self._weight
         gen += J[3:15].T @ foot_wrenches.ravel() + J[15:27].T @ hand_wrenches.ravel()
         return -gen
 

@@ -393,6 +393,8 @@ class RobotModel:
     sole_box_size: list[float] = field(default_factory=lambda: [0.252, 0.1, 0.02])
     hands: dict[str, HandModel] = field(default_factory=dict)
     pd_gains: dict[str, list[float]] = field(default_factory=dict)
+    # actuator effort limits [N m]: each joint's URDF <limit effort>, unless named here ("default": all the others)
+    effort_limits: dict[str, float] = field(default_factory=dict)
     nominal_posture_deg: dict[str, float] = field(default_factory=dict)
 
 

@@ -4,7 +4,8 @@ The URDF is edited in memory: .dae visuals and collisions dropped (Drake cannot 
 tags dropped, the massless ``base_link`` removed so that PELVIS_S is the floating base, the finger joints welded.
 Our overlay (``models/jvrc1.yaml``) adds the sole frames and their contact geometry on the ankle F/T sensor links
 (children of the sensor welds, so that the welds' reaction forces are the sole wrenches), the gripper frames on the
-wrist sensor links, JointActuators with in-plant PD gains and the URDF's effort limits, and the nominal posture.
+wrist sensor links, JointActuators with in-plant PD gains and effort limits (the URDF's, unless the overlay names a
+joint: it raises the legs and waist to 200 N m), and the nominal posture.
 """
 
 from __future__ import annotations
@@ -46,6 +47,9 @@ def load_robot_model(path: str | None = None) -> RobotModel:
     for side in FEET:
         if side not in model.feet or side not in model.hands:
             raise ValueError(f"robot model {path}: feet and hands must name 'left' and 'right'")
+    for joint, limit in model.effort_limits.items():
+        if not limit > 0.0:
+            raise ValueError(f"robot model {path}: effort_limits.{joint} must be > 0 N m, got {limit!r}")
     return model
 
 
@@ -73,6 +77,27 @@ def jvrc_urdf_text(weld_fingers: bool = True) -> str:
                     for el in j.findall(tag):
                         j.remove(el)
     return ET.tostring(root, encoding="unicode")
+
+
+@functools.lru_cache(maxsize=None)
+def urdf_effort_limits(urdf: str | None = None) -> dict:
+    """Each joint's ``<limit effort>`` [N m] in the URDF (Drake's parser keeps no effort limit on joints)."""
+    root = ET.parse(str(urdf or jvrc_urdf_path())).getroot()
+    out = {}
+    for j in root.findall("joint"):
+        lim = j.find("limit")
+        if lim is not None and lim.get("effort") is not None:
+            out[j.get("name")] = float(lim.get("effort"))
+    return out
+
+
+def effort_limit(model: RobotModel, joint: str) -> float:
+    """The actuator effort limit of ``joint``: the overlay's entry, else its "default", else the URDF's, else inf."""
+    if joint in model.effort_limits:
+        return float(model.effort_limits[joint])
+    if "default" in model.effort_limits:
+        return float(model.effort_limits["default"])
+    return urdf_effort_limits().get(joint, math.inf)
 
 
 # ---------------------------------------------------------------------------------------------------- the model
@@ -143,8 +168,7 @@ def add_jvrc(plant, model: RobotModel | None = None, contact: str | None = "poin
         joint = plant.get_joint(j)
         if joint.num_velocities() != 1:
             continue
-        effort = float(joint.GetDefaultEffortLimit()) if hasattr(joint, "GetDefaultEffortLimit") else math.inf
-        act = plant.AddJointActuator(f"{joint.name()}_act", joint, effort if np.isfinite(effort) else math.inf)
+        act = plant.AddJointActuator(f"{joint.name()}_act", joint, effort_limit(model, joint.name()))
         if gains:
             kp, kd = model.pd_gains.get(joint.name(), default_gain)
             act.set_controller_gains(PdControllerGains(p=kp, d=kd))

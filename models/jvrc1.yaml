@@ -24,6 +24,26 @@ pd_gains:
   R_WRIST_Y: [2000.0, 20.0]
   L_WRIST_R: [2000.0, 20.0]
   L_WRIST_Y: [2000.0, 20.0]
+# actuator effort limits [N m]. The URDF gives every joint 100 N m (neck and fingers alike: a placeholder, not a
+# spec). Legs and waist get 200 N m here: measured with the limits lifted, the scaled test case 2 needs up to 116 N m
+# at the hip pitch and 100 N m at the waist pitch in its push-down phase (at 100 N m the robot falls there), and cart
+# pushing at friction 0.5 needs 115 N m at the knee. Joints not listed keep the URDF's value.
+effort_limits:
+  R_HIP_P: 200.0
+  R_HIP_R: 200.0
+  R_HIP_Y: 200.0
+  R_KNEE: 200.0
+  R_ANKLE_R: 200.0
+  R_ANKLE_P: 200.0
+  L_HIP_P: 200.0
+  L_HIP_R: 200.0
+  L_HIP_Y: 200.0
+  L_KNEE: 200.0
+  L_ANKLE_R: 200.0
+  L_ANKLE_P: 200.0
+  WAIST_Y: 200.0
+  WAIST_P: 200.0
+  WAIST_R: 200.0
 # nominal half-sitting posture (deg); legs solved for a 0.825 m CoM over the feet midpoint, feet 0.21 m apart.
 # Arms: elbow yaw and wrist roll off zero, so that the 7-joint arm is not singular for the 6-D hand task (with both at
 # 0 the elbow-yaw and wrist-yaw axes are coaxial and the arm Jacobian has rank 5).

@@ -148,7 +148,11 @@ def test_static_torques_are_drakes_inverse_dynamics_at_rest(robot):
     targets = nominal_targets(ik, robot)
     rng = np.random.default_rng(7)
     q = robot.q_nominal.copy()
-    q[7:] += rng.normal(0.0, 0.05, q.size - 7)
+    q[7:] += rng.normal(0.0, 0.2, q.size - 7)
+    q[4:7] += [1.0, -0.5, 0.1]
+    quat = rng.normal(size=4)
+    q[:4] = quat / np.linalg.norm(quat)  # a rotated base: world and body axes differ
+    targets.hand_active = np.array([True, False])  # the right gripper's rows are zero: its wrench must not count
     ik.solve(q, targets)
     feet, hands = rng.normal(0.0, 50.0, (2, 6)), rng.normal(0.0, 20.0, (2, 6))
     tau = ik.static_torques(feet, hands)
@@ -158,7 +162,7 @@ def test_static_torques_are_drakes_inverse_dynamics_at_rest(robot):
     frames = [robot.sole_frames[s] for s in FEET] + [robot.gripper_frames[s] for s in HANDS]
     from pydrake.multibody.math import SpatialForce
 
-    for frame, w in zip(frames, [*feet, *hands]):
+    for frame, w in zip(frames[:3], [*feet, hands[0]]):
         p_BF_W = frame.body().EvalPoseInWorld(ctx).rotation() @ frame.GetFixedPoseInBodyFrame().translation()
         frame.body().AddInForce(ctx, p_BF_W, SpatialForce(w[:3], w[3:]), W, forces)
     expected = plant.CalcInverseDynamics(ctx, np.zeros(plant.num_velocities()), forces)

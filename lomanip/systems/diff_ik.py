@@ -263,10 +263,13 @@ class WholeBodyIK:
         return v
 
     def static_torques(self, foot_wrenches: np.ndarray, hand_wrenches: np.ndarray) -> np.ndarray:
-        """Generalized forces (nv) that hold the configuration of the last ``solve`` still under gravity and the given
-        contact wrenches, -(tau_g + sum_c J_c^T W_c): the static part of inverse dynamics. ``foot_wrenches`` (2, 6)
-        act on the soles, ``hand_wrenches`` (2, 6) on the grippers (world axes, moment about the frame origin, then
-        force); the Jacobians are the solve's (an inactive hand's rows are zero)."""
+        """-(tau_g + sum_c J_c^T W_c) (nv) at the configuration of the last ``solve``: the static part of inverse
+        dynamics, the generalized forces that hold that configuration still under gravity and the given contact
+        wrenches when those balance gravity (the QP's include the CoM acceleration, whose share falls on the
+        unactuated base rows). ``foot_wrenches`` (2, 6) act on the soles, ``hand_wrenches`` (2, 6) on the grippers
+        (world axes, moment about the frame origin, then force); the Jacobians are the solve's (an inactive hand's
+        rows are zero), i.e. of the configuration before this tick's step (2 ms of joint motion earlier than the
+        desired state sent with it)."""
         J = self._J
         # gravity: tau_g = sum_i J_i^T m_i g = M J_com^T g, J_com being the solve's rows 0..2 (exact, and free here:
         # Drake's CalcGravityGeneralizedForces costs 20 us per tick)

@@ -77,6 +77,16 @@ def _support(ax, t, lo, hi, axis):
     ax.fill_between(t, lo[:, axis], hi[:, axis], color="0.88", step="mid", label="support region", lw=0)
 
 
+def _gamma_split_panel(ax, t, log: Log, ylabel: str, ncol: int = 1) -> None:
+    """gamma_bar^a in x and its split (17) into the CoM strategy's low and the ZMP strategy's high part."""
+    ax.plot(t, log["st.gamma_error"][:, 0], "k", lw=1.0, label=r"$\bar\gamma^a_x$")
+    ax.plot(t, log["st.gamma_error_low"][:, 0], color="tab:red", label=r"$\bar\gamma^a_{L,x}$ (CoM strategy)")
+    ax.plot(t, log["st.gamma_error_high"][:, 0], color="tab:blue", label=r"$\bar\gamma^a_{H,x}$ (ZMP strategy)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7, ncol=ncol)
+    ax.grid(alpha=0.3)
+
+
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -135,13 +145,7 @@ def plot_gamma_split(log: Log, path, title: str = "") -> Path:
     ax.plot(t, log["ref.left_hand_wrench"][:, 3] + log["ref.right_hand_wrench"][:, 3], "k--", label="planned sum f_x")
     ax.set_ylabel("hand force [N]")
     ax.legend(fontsize=7)
-    ax = axes[1]
-    ax.plot(t, log["st.gamma_error"][:, 0], "k", lw=1.0, label=r"$\bar\gamma^a$")
-    ax.plot(t, log["st.gamma_error_low"][:, 0], color="tab:red", label=r"$\bar\gamma^a_L$ (CoM strategy)")
-    ax.plot(t, log["st.gamma_error_high"][:, 0], color="tab:blue", label=r"$\bar\gamma^a_H$ (ZMP strategy)")
-    ax.set_ylabel("x [m]")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
+    _gamma_split_panel(axes[1], t, log, "x [m]")
     ax = axes[2]
     ax.plot(t, log["pg.com"][:, 0], color="tab:pink", label="planned CoM")
     ax.plot(t, log["est.com"][:, 0], color="tab:red", label="measured CoM")
@@ -193,13 +197,7 @@ def plot_cart(log: Log, path, title: str = "", cfg=None) -> Path:
     ax.set_ylabel("hand force on robot, x [N]")
     ax.legend(loc="lower left", fontsize=7, ncol=3)
     ax.grid(alpha=0.3)
-    ax = axes[2]
-    ax.plot(t, log["st.gamma_error"][:, 0], "k", lw=1.0, label=r"$\bar\gamma^a_x$")
-    ax.plot(t, log["st.gamma_error_low"][:, 0], color="tab:red", label=r"$\bar\gamma^a_{L,x}$ (CoM strategy)")
-    ax.plot(t, log["st.gamma_error_high"][:, 0], color="tab:blue", label=r"$\bar\gamma^a_{H,x}$ (ZMP strategy)")
-    ax.set_ylabel("gamma error [m]")
-    ax.legend(fontsize=7, ncol=3)
-    ax.grid(alpha=0.3)
+    _gamma_split_panel(axes[2], t, log, "gamma error [m]", ncol=3)
     ax = axes[3]
     ax.plot(t, log["est.com"][:, 0] - log["pg.com"][:, 0], color="tab:red", label="CoM error x")
     ax.plot(t, log["est.zmp"][:, 0] - log["pg.zmp"][:, 0], color="tab:blue", lw=0.5, alpha=0.7, label="ZMP error x")

@@ -224,7 +224,7 @@ class StConfig:
     k_i: float = 0.0
     k_d: float = 0.0
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = 132.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (tests/test_zmp_lag.py)
+    zmp_lag_rho: float = 193.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (tests/test_zmp_lag.py)
     integral_leak_period: float = 0.0  # 0: pure integral
     integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
     hand_wrench_filter_period: float = 0.05
@@ -260,7 +260,9 @@ class FootDampingConfig:
     vdc_frequency: float = 1.0  # 1/s
     max_height_offset: float = 0.04  # m
     wrench_filter_period: float = 0.01  # s, low-pass of the measured foot wrenches
-    angle_leak_period: float = 0.3  # s: the ankle corrections relax to 0 with this time constant (0: they do not)
+    # s: the ankle corrections relax to 0 with this time constant (Kajita's damping control); 0: pure admittance, as
+    # mc_rtc. 0 by default: a leak lets the position servo undo the ST's low-frequency ZMP command (README, test case 3)
+    angle_leak_period: float = 0.0
     release_period: float = 0.05  # s: a lifted foot's corrections fade out with this time constant (0: at once)
 
 

@@ -34,10 +34,16 @@ def test_compensation_reduces_zmp_error(runs):
         assert window(runs, "off", p)["zmp_err_rms"] > window(runs, "on", p)["zmp_err_rms"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured off/on 1.7x, 0.9x, 0.7x at 2, 5, 10 s: the position-controlled robot "
-                                       "holds its CoM on the plan without compensation, and the CoM strategy moves it "
-                                       "away from c^d on purpose; see the issue note")
 def test_compensation_reduces_com_error(runs):
-    assert not runs["off"][1]["fell"]
+    """Issue 5: without compensation com_err_rms >= 2.5x the full method's at every period, or the uncompensated run
+    falls (its steady ZMP offset is several times the disturbance with the paper's gains). When it falls, the CoM
+    error of every window it completed must already exceed the full method's."""
+    off = runs["off"][1]
+    if off["fell"]:
+        done = [p for p in PERIODS if window(runs, "on", p)["end"] < off["fall_time"]]  # the full run: nominal ends
+        assert done, "the uncompensated run fell before completing a window"
+        for p in done:
+            assert window(runs, "off", p)["com_err_rms"] > window(runs, "on", p)["com_err_rms"], p
+        return
     for p in PERIODS:
         assert window(runs, "off", p)["com_err_rms"] >= 2.5 * window(runs, "on", p)["com_err_rms"]

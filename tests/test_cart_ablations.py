@@ -35,7 +35,7 @@ def test_compensation_shrinks_the_stabilizers_own_dcm_error(runs):
     assert both["fell"] or both["max_base_tilt_deg"] > 2.0 * full["max_base_tilt_deg"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms (vs the PG) no-compensation / full = 0.54: the "
+@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms (vs the PG) no-compensation / full = 0.53: the "
                                        "CoM strategy moves the DCM off the PG's on purpose (19a), and the "
                                        "position-controlled robot does not fall without it; see the issue note")
 def test_without_compensation_falls_or_doubles_the_dcm_error(runs):
@@ -43,7 +43,7 @@ def test_without_compensation_falls_or_doubles_the_dcm_error(runs):
     assert off["fell"] or off["dcm_error_rms"] >= 2.0 * full["dcm_error_rms"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms both-off / full = 0.78 (against the ST's target 1.46): see "
+@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms both-off / full = 0.90 (against the ST's target 1.92): see "
                                        "the issue note")
 def test_with_both_off_falls_or_triples_the_dcm_error(runs):
     both, full = runs["both_off"], runs["full"]

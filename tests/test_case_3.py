@@ -26,8 +26,23 @@ def test_gamma_split_slow_to_com_strategy_fast_to_zmp_strategy(runs):
     assert window(runs, "on", "2s")["gamma_H_share"] >= 0.7
 
 
+def completed_windows(runs) -> list[str]:
+    """The disturbance windows the uncompensated run finished before its fall (all of them if it did not fall);
+    nominal ends from the full run."""
+    off = runs["off"][1]
+    if not off["fell"]:
+        return list(PERIODS)
+    done = [p for p in PERIODS if window(runs, "on", p)["end"] < off["fall_time"]]
+    assert done, "the uncompensated run fell before completing a window"
+    return done
+
+
 def test_compensation_reduces_zmp_error(runs):
+    """Issue 5: ZMP error >= 2x at 10 s and larger at 2 and 5 s, or the uncompensated run falls; when it falls, the
+    windows it completed must show a larger ZMP error."""
     if runs["off"][1]["fell"]:
+        for p in completed_windows(runs):
+            assert window(runs, "off", p)["zmp_err_rms"] > window(runs, "on", p)["zmp_err_rms"], p
         return
     assert window(runs, "off", "10s")["zmp_err_rms"] >= 2.0 * window(runs, "on", "10s")["zmp_err_rms"]
     for p in ("2s", "5s"):
@@ -38,11 +53,8 @@ def test_compensation_reduces_com_error(runs):
     """Issue 5: without compensation com_err_rms >= 2.5x the full method's at every period, or the uncompensated run
     falls (its steady ZMP offset is several times the disturbance with the paper's gains). When it falls, the CoM
     error of every window it completed must already exceed the full method's."""
-    off = runs["off"][1]
-    if off["fell"]:
-        done = [p for p in PERIODS if window(runs, "on", p)["end"] < off["fall_time"]]  # the full run: nominal ends
-        assert done, "the uncompensated run fell before completing a window"
-        for p in done:
+    if runs["off"][1]["fell"]:
+        for p in completed_windows(runs):
             assert window(runs, "off", p)["com_err_rms"] > window(runs, "on", p)["com_err_rms"], p
         return
     for p in PERIODS:

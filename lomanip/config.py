@@ -224,7 +224,7 @@ class StConfig:
     k_i: float = 0.0
     k_d: float = 0.0
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = 193.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (tests/test_zmp_lag.py)
+    zmp_lag_rho: float = 193.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (test_zmp_lag.py)
     integral_leak_period: float = 0.0  # 0: pure integral
     integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
     hand_wrench_filter_period: float = 0.05
@@ -248,9 +248,9 @@ class WrenchQpConfig:
 class FootDampingConfig:
     """Foot damping control (foot_damping.py); mc_rtc's laws, our gains (mc_rtc's JVRC-1 0.01 and 1e-4 measured worse
     on test case 1 with the pure PD servo, leaky ankles and an older rho; not re-checked since: README). Ankle (CoP)
-    damping: angular velocity = ``cop_admittance`` x (measured - desired sole torque), saturated; foot force difference control in double support:
-    relative vertical velocity = ``dfz_admittance`` x force-difference error - ``dfz_damping`` x height difference;
-    ``vdc_frequency`` pulls the mean height offset back to 0."""
+    damping: angular velocity = ``cop_admittance`` x (measured - desired sole torque), saturated; foot force
+    difference control in double support: relative vertical velocity = ``dfz_admittance`` x force-difference error -
+    ``dfz_damping`` x height difference; ``vdc_frequency`` pulls the mean height offset back to 0."""
 
     cop_admittance: float = 0.005  # rad / (N m s)
     max_angular_velocity: float = 0.3  # rad/s

@@ -19,12 +19,17 @@ from lomanip.dynamics import GRAVITY, lipm_com_acceleration
 from lomanip.spatial import cross3
 
 
+def low_pass_gain(dt: float, period: float) -> float:
+    """a = min(1, dt / T) of mc_rtc's first-order low-pass y += a (x - y); T is the "cutoff period" (a time
+    constant); T <= dt passes x through (a = 1)."""
+    return 1.0 if period <= dt else dt / period
+
+
 def low_pass_step(y: np.ndarray, x: np.ndarray, dt: float, period: float) -> np.ndarray:
-    """One step of mc_rtc's first-order low-pass y += (dt / T)(x - y); T is the "cutoff period" (a time constant).
-    T <= dt passes x through."""
+    """One step of mc_rtc's first-order low-pass y += (dt / T)(x - y) (``low_pass_gain``)."""
     if period <= dt:
         return np.array(x, dtype=float, copy=True)
-    return y + (dt / period) * (x - y)
+    return y + low_pass_gain(dt, period) * (x - y)
 
 
 def feedback_gains(k_p: float, k_i: float, k_d: float, kappa: float, scale_by_kappa: bool = True):

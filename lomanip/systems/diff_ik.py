@@ -41,6 +41,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.config import IkConfig
+from lomanip.dcm_control import low_pass_gain
 from lomanip.robot import FEET, HANDS, Jvrc
 from lomanip.spatial import clamp, orientation_error
 
@@ -362,7 +363,7 @@ class DifferentialIK(LeafSystem):
             if contact[i]:  # the control robot's soles as of the last tick's solve (they do not move in stance)
                 offset[:2] += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.sole_positions[i, :2]
         offset /= contact.sum()
-        return delta + min(1.0, self._dt / self.cfg.anchor_period) * (offset - delta)
+        return delta + low_pass_gain(self._dt, self.cfg.anchor_period) * (offset - delta)
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._x).get_value()

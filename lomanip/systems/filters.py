@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.primitives import LinearSystem
 
+from lomanip.dcm_control import low_pass_gain
+
 
 class DiscreteLowPass(LinearSystem):
     def __init__(self, size: int, dt: float, period: float, initial=None):
@@ -20,7 +22,7 @@ class DiscreteLowPass(LinearSystem):
             raise ValueError(f"DiscreteLowPass: dt must be > 0, got {dt}")
         if period < 0.0:
             raise ValueError(f"DiscreteLowPass: period must be >= 0 s, got {period}")
-        a = 1.0 if period <= dt else dt / period
+        a = low_pass_gain(dt, period)
         eye = np.eye(size)
         super().__init__(A=(1.0 - a) * eye, B=a * eye, C=(1.0 - a) * eye, D=a * eye, time_period=dt)
         if initial is not None:

@@ -96,6 +96,10 @@ class FootstepsConfig:
     step_duration: float = 0.8
     double_support_ratio: float = 0.125
     swing_height: float = 0.05
+    # fractions of the swing over which the foot moves horizontally, and the profile ('cubic' or 'quintic' minimum
+    # jerk); BWC: [0.25, 0.75], cubic, measured worse on the walk (README)
+    swing_window: list[float] = field(default_factory=lambda: [0.0, 1.0])
+    swing_profile: str = "cubic"
     num_steps: int = 0
     first_foot: str = "left"
     segments: list[list[float]] = field(default_factory=list)
@@ -450,6 +454,10 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
         fs.double_support_ratio,
     )
     _require(0.0 <= fs.swing_height <= 0.3, "plan.footsteps.swing_height", "must be in [0, 0.3] m", fs.swing_height)
+    _require(len(fs.swing_window) == 2 and 0.0 <= fs.swing_window[0] < fs.swing_window[1] <= 1.0,
+             "plan.footsteps.swing_window", "must be [start, end] with 0 <= start < end <= 1", fs.swing_window)
+    _require(fs.swing_profile in ("cubic", "quintic"), "plan.footsteps.swing_profile", "must be 'cubic' or 'quintic'",
+             fs.swing_profile)
     _require(fs.num_steps >= 0, "plan.footsteps.num_steps", "must be >= 0", fs.num_steps)
     _require(fs.first_foot in ("left", "right"), "plan.footsteps.first_foot", "must be 'left' or 'right'", fs.first_foot)
     for i, seg in enumerate(fs.segments):

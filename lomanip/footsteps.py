@@ -9,8 +9,10 @@ double-support ratio r (as BaselineWalkingController):
     [start + (1-r/2)T, start + T)      double support, ZMP moves to the midpoint of the support foot and P
 
 ZMP waypoints are joined by cubic (zero-velocity) segments. The support-foot ZMP is offset ``zmp_inward_offset`` towards
-the other foot. Swing trajectory (BWC default): horizontal pose held for the first 25 % of the swing, smoothstep to the
-target, held for the last 25 %; height a cubic up to ``swing_height`` at 50 % and back down.
+the other foot. Swing trajectory: the horizontal pose (x, y, yaw) moves from the lift-off pose to the target during the
+``swing_window`` fractions (a, b) of the swing, by the ``swing_profile`` ('cubic' 3s^2 - 2s^3, or 'quintic'
+10s^3 - 15s^4 + 6s^5: minimum jerk, zero acceleration at both ends), held before and after; the height is a cubic up
+to ``swing_height`` at 50 % and back down. Default (0, 1), 'cubic'; BWC's is (0.25, 0.75), 'cubic'.
 """
 
 from __future__ import annotations
@@ -32,6 +34,16 @@ def smoothstep(s):
     """Cubic 3s^2 - 2s^3 on [0, 1] (clipped) and its derivative ds."""
     s = np.clip(s, 0.0, 1.0)
     return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
+
+
+def minimum_jerk_step(s):
+    """Quintic 10s^3 - 15s^4 + 6s^5 on [0, 1] (clipped) and its derivative: zero velocity and acceleration at both
+    ends."""
+    s = np.clip(s, 0.0, 1.0)
+    return s**3 * (10.0 + s * (-15.0 + 6.0 * s)), 30.0 * s * s * (1.0 - s) ** 2
+
+
+SWING_PROFILES = {"cubic": smoothstep, "quintic": minimum_jerk_step}
 
 
 @dataclass(frozen=True)
@@ -122,6 +134,10 @@ class FootstepPlan:
     steps: list[Footstep] = field(default_factory=list)
     limits: StepLimits = field(default_factory=StepLimits)
     zmp_inward_offset: float = 0.02
+    # fractions of the swing over which the foot moves horizontally: the whole swing (BWC holds the first and last 25 %;
+    # measured on the walk, README: its faster swing costs DCM error RMS 0.0083 vs 0.0050 m)
+    swing_window: tuple[float, float] = (0.0, 1.0)
+    swing_profile: str = "cubic"  # a key of SWING_PROFILES
 
     def __post_init__(self):
         self.initial_left = np.asarray(self.initial_left, dtype=float).reshape(3)
@@ -130,6 +146,11 @@ class FootstepPlan:
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> None:
+        a, b = self.swing_window
+        if not 0.0 <= a < b <= 1.0:
+            raise FootstepPlanError(f"swing_window must satisfy 0 <= start < end <= 1, got ({a}, {b})")
+        if self.swing_profile not in SWING_PROFILES:
+            raise FootstepPlanError(f"swing_profile must be one of {sorted(SWING_PROFILES)}, got {self.swing_profile!r}")
         feet = {"left": self.initial_left, "right": self.initial_right}
         self._check_pair("initial feet", feet["right"], feet["left"], "left", check_limits=False)
         prev_end = -math.inf
@@ -261,6 +282,8 @@ class FootstepPlan:
         t = np.asarray(times, dtype=float)
         n = t.size
         out = {}
+        w0, w1 = self.swing_window
+        profile = SWING_PROFILES[self.swing_profile]
         for foot in FEET:
             init = self.initial_left if foot == "left" else self.initial_right
             pose = np.zeros((n, 6))
@@ -279,9 +302,9 @@ class FootstepPlan:
                 if np.any(during):
                     T = te - ts
                     s = (t[during] - ts) / T
-                    # horizontal: hold 25 %, smoothstep over the middle 50 %, hold 25 %
-                    h, dh = smoothstep((s - 0.25) / 0.5)
-                    dh = dh / (0.5 * T)
+                    # horizontal: hold, move over the window (w0, w1) of the swing, hold
+                    h, dh = profile((s - w0) / (w1 - w0))
+                    dh = dh / ((w1 - w0) * T)
                     delta = target - current
                     pose[during, 0] = current[0] + h * delta[0]
                     pose[during, 1] = current[1] + h * delta[1]

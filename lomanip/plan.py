@@ -7,6 +7,7 @@ the ext-ZMP horizon kappa(t) z_ref(t) - gamma(t) (eq. 9) of every tick is a slic
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -46,7 +47,14 @@ class CartPlan:
 
 
 def footstep_plan(cfg: ScenarioConfig, cart: CartPlan | None = None) -> FootstepPlan:
-    """The FootstepPlan a scenario's ``plan.footsteps`` describes (following the cart when there is one)."""
+    """The FootstepPlan a scenario's ``plan.footsteps`` describes (following the cart when there is one), with its
+    swing-foot shape."""
+    fs = cfg.plan.footsteps
+    plan = _footsteps(cfg, cart)
+    return dataclasses.replace(plan, swing_window=tuple(fs.swing_window), swing_profile=fs.swing_profile)
+
+
+def _footsteps(cfg: ScenarioConfig, cart: CartPlan | None) -> FootstepPlan:
     fs = cfg.plan.footsteps
     lim = fs.limits
     limits = StepLimits(

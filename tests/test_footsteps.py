@@ -19,7 +19,7 @@ L0 = np.array([0.0, 0.105, 0.0])
 R0 = np.array([0.0, -0.105, 0.0])
 
 
-def three_step_plan():
+def three_step_plan(**shape):
     # T = 0.8 s, r = 0.25: double support 0.1 s at each end of a step, swing 0.6 s
     return FootstepPlan(
         L0,
@@ -29,6 +29,7 @@ def three_step_plan():
             Footstep("right", 0.20, -0.105, 0.0, start=1.8, duration=0.8, double_support_ratio=0.25),
             Footstep("left", 0.20, 0.105, 0.0, start=2.6, duration=0.8, double_support_ratio=0.25),
         ],
+        **shape,
     )
 
 
@@ -79,7 +80,7 @@ def test_reference_zmp_is_cubic_between_waypoints():
 
 
 def test_swing_trajectory_shape_and_velocity():
-    plan = three_step_plan()
+    plan = three_step_plan(swing_window=(0.25, 0.75))  # BWC's shape
     t = np.array([1.05, 1.22, 1.4, 1.6, 1.75])  # left swing is [1.1, 1.7)
     left = plan.sample_feet(t)["left"]
     assert list(left["contact"]) == [True, False, False, False, True]
@@ -101,6 +102,24 @@ def test_swing_trajectory_shape_and_velocity():
     right = plan.sample_feet(t)["right"]
     np.testing.assert_allclose(right["pose"][:, :2], np.tile(R0[:2], (5, 1)))
     assert right["contact"].all()
+
+
+def test_default_swing_moves_over_the_whole_swing_and_quintic_starts_without_acceleration():
+    t = np.array([1.1, 1.16, 1.4, 1.64, 1.7 - 1e-9])  # left swing [1.1, 1.7): 0, 10, 50, 90, 100 %
+    left = three_step_plan().sample_feet(t)["left"]
+    s = np.array([0.0, 0.1, 0.5, 0.9, 1.0])
+    np.testing.assert_allclose(left["pose"][:, 0], 0.10 * s * s * (3 - 2 * s), atol=1e-7)  # cubic over the whole swing
+    np.testing.assert_allclose(left["velocity"][[0, 4], 0], 0.0, atol=1e-6)  # starts and lands at rest
+    assert left["velocity"][2, 0] == pytest.approx(1.5 * 0.10 / 0.6)  # peak speed 1.5 d / T at mid-swing
+    quintic = three_step_plan(swing_profile="quintic").sample_feet(t)["left"]
+    np.testing.assert_allclose(quintic["pose"][:, 0], 0.10 * s**3 * (10 - 15 * s + 6 * s * s), atol=1e-7)
+    # zero acceleration at lift-off: the speed grows as s^2 (cubic: as s)
+    v = three_step_plan(swing_profile="quintic").sample_feet(np.array([1.1006, 1.1012]))["left"]["velocity"][:, 0]
+    assert v[1] / v[0] == pytest.approx(4.0, rel=0.01)
+    with pytest.raises(FootstepPlanError, match="swing_window"):
+        three_step_plan(swing_window=(0.6, 0.4))
+    with pytest.raises(FootstepPlanError, match="swing_profile"):
+        three_step_plan(swing_profile="linear")
 
 
 def test_invalid_plans_raise_naming_the_step():

@@ -91,13 +91,14 @@ def tables(results: dict) -> str:
     carts = [(label, m) for label, m in results.items() if "cart_final_error_m" in m]
     if carts:
         lines += ["", "| run | fell | base tilt [deg] | cart final err [m] | cart tilt [deg] | hand force err RMS [N] | "
-                  "DCM err RMS vs PG [m] | DCM err RMS vs ST target [m] | ZMP err RMS [m] | real-time factor |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+                  "DCM err RMS vs PG [m] | vs ST target [m] | vs balance [m] | ZMP err RMS [m] | real-time factor |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for label, m in carts:
             fell = f"yes ({m['fall_time']:.2f} s)" if m["fell"] else "no"
             lines.append(f"| {label} | {fell} | {fmt(m['max_base_tilt_deg'])} | {fmt(m['cart_final_error_m'])} | "
                          f"{fmt(m['cart_max_tilt_deg'])} | {fmt(m['hand_force_err_rms'])} | {fmt(m['dcm_error_rms'])} | "
-                         f"{fmt(m['dcm_error_st_rms'])} | {fmt(m['zmp_error_rms'])} | {fmt(m['realtime_factor'])} |")
+                         f"{fmt(m['dcm_error_st_rms'])} | {fmt(m['dcm_error_balance_rms'])} | {fmt(m['zmp_error_rms'])} | "
+                         f"{fmt(m['realtime_factor'])} |")
         lines += ["", "| run | region | mu | sliding time [s] | measured push [N] | mu N + m a [N] | error |",
                   "|---|---|---|---|---|---|---|"]
         for label, m in carts:

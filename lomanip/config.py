@@ -14,6 +14,8 @@ from typing import Any, Optional
 
 import numpy as np
 
+from lomanip.footsteps import SWING_PROFILES
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DIAGRAMS_DIR = REPO_ROOT / "diagrams"
 MODELS_DIR = REPO_ROOT / "models"
@@ -456,8 +458,8 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
     _require(0.0 <= fs.swing_height <= 0.3, "plan.footsteps.swing_height", "must be in [0, 0.3] m", fs.swing_height)
     _require(len(fs.swing_window) == 2 and 0.0 <= fs.swing_window[0] < fs.swing_window[1] <= 1.0,
              "plan.footsteps.swing_window", "must be [start, end] with 0 <= start < end <= 1", fs.swing_window)
-    _require(fs.swing_profile in ("cubic", "quintic"), "plan.footsteps.swing_profile", "must be 'cubic' or 'quintic'",
-             fs.swing_profile)
+    _require(fs.swing_profile in SWING_PROFILES, "plan.footsteps.swing_profile",
+             f"must be one of {sorted(SWING_PROFILES)}", fs.swing_profile)
     _require(fs.num_steps >= 0, "plan.footsteps.num_steps", "must be >= 0", fs.num_steps)
     _require(fs.first_foot in ("left", "right"), "plan.footsteps.first_foot", "must be 'left' or 'right'", fs.first_foot)
     for i, seg in enumerate(fs.segments):

@@ -21,7 +21,7 @@ def test_shipped_scenarios_load(path):
         ("plan: {footsteps: {kind: hop}}", r"plan\.footsteps\.kind: must be one of"),
         ("plan: {footsteps: {double_support_ratio: 1.5}}", r"double_support_ratio: must be in \(0, 1\)"),
         ("plan: {footsteps: {swing_window: [0.8, 0.2]}}", r"plan\.footsteps\.swing_window: must be \[start, end\]"),
-        ("plan: {footsteps: {swing_profile: linear}}", r"plan\.footsteps\.swing_profile: must be 'cubic' or"),
+        ("plan: {footsteps: {swing_profile: linear}}", r"plan\.footsteps\.swing_profile: must be one of \['cubic', 'quintic'\]"),
         ("plan: {left_hand: {position: [0, 1]}}", r"plan\.left_hand\.position: must be 3 finite numbers"),
         (
             "plan: {right_hand: {reference: {levels: [{time: 2, ramp: 1}, {time: 2.5}]}}}",

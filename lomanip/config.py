@@ -230,7 +230,7 @@ class StConfig:
     k_i: float = 0.0
     k_d: float = 0.0
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = 193.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (test_zmp_lag.py)
+    zmp_lag_rho: float = 222.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (test_zmp_lag.py)
     integral_leak_period: float = 0.0  # 0: pure integral
     integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
     hand_wrench_filter_period: float = 0.05
@@ -297,6 +297,9 @@ class IkConfig:
     velocity_limit_scale: float = 1.0
     anchor_period: float = 0.1  # s; 0: the control robot is never re-anchored to the measured stance feet
     torque_feedforward: bool = True  # joint servo feed-forward: static torques of the planned contact wrenches
+    # the servo's position targets moved along the held velocities between ticks (systems/servo.py): without it the PD
+    # torque alternates by Kp v h between plant steps and the F/T samples alias the ripple
+    servo_interpolation: bool = True
 
 
 @dataclass

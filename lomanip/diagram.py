@@ -471,7 +471,16 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
 
         S["cart"] = builder.AddNamedSystem("cart_observer", ObjectObserver())
         builder.Connect(plant.get_state_output_port(cart.instance), S["cart"].get_input_port())
-    builder.Connect(tap(S["ik"], "desired_state"), plant.get_desired_state_input_port(robot.instance))
+    if cfg.ik.servo_interpolation:
+        from lomanip.systems.servo import ServoTargetInterpolator
+
+        S["servo"] = builder.AddNamedSystem(
+            "servo_targets", ServoTargetInterpolator(plant.num_actuated_dofs(robot.instance), dt, cfg.sim.time_step)
+        )
+        builder.Connect(tap(S["ik"], "desired_state"), S["servo"].get_input_port())
+        builder.Connect(S["servo"].get_output_port(), plant.get_desired_state_input_port(robot.instance))
+    else:
+        builder.Connect(tap(S["ik"], "desired_state"), plant.get_desired_state_input_port(robot.instance))
     for s in FEET:
         builder.Connect(tap(S["qp"], f"{s}_foot_wrench"), S["ik"].GetInputPort(f"{s}_foot_wrench"))
     builder.Connect(tap(S["st"], "hand_wrenches_filtered"), S["ik"].GetInputPort("hand_wrenches"))

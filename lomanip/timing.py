@@ -23,6 +23,7 @@ from lomanip.systems.object_observer import ObjectObserver
 from lomanip.systems.pattern_generator import PreviewControlPG
 from lomanip.systems.reference import ReferenceGenerator
 from lomanip.systems.sensors import ForceTorqueSensor
+from lomanip.systems.servo import ServoTargetInterpolator
 from lomanip.systems.stabilizer import DcmFeedback, ForceErrorFilter, NetFootWrench
 from lomanip.systems.wrench_qp import WrenchDistributionQP
 
@@ -35,7 +36,9 @@ BLOCKS = {
     "st.net_wrench": (NetFootWrench, ("_calc",)),
     "wrench_qp": (WrenchDistributionQP, ("_calc_bundle",)),
     "foot_damping": (FootDampingControl, ("_update", "_calc_bundle")),
-    "diff_ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor")),
+    "diff_ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor",
+                                 "_calc_ff")),
+    "servo_targets": (ServoTargetInterpolator, ("_calc",)),
     "estimator": (StateEstimator, ("_calc",)),
     "ft_sensors": (ForceTorqueSensor, ("_calc",)),
     "touchdown": (TouchdownDetector, ("_calc",)),

@@ -37,16 +37,16 @@ def test_compensation_shrinks_the_stabilizers_own_dcm_error(runs):
 
 def test_compensation_keeps_the_dcm_near_the_one_that_balances_the_measured_hand_wrenches(runs):
     """Against one reference for every run — (19a) with each run's *measured* gamma_bar_L, the DCM that balances the
-    hand wrenches the robot feels — the uncompensated robot stays further from balance (measured 1.9x; the PG blind
-    as well: 3.9x). The PG-relative metric below cannot show this: it counts the CoM strategy's shift as error."""
+    hand wrenches the robot feels — the uncompensated robot stays further from balance (measured 3.1x; the PG blind
+    as well: 6.4x). The PG-relative metric below cannot show this: it counts the CoM strategy's shift as error."""
     full, off, both = runs["full"], runs["no_compensation"], runs["both_off"]
-    assert off["fell"] or off["dcm_error_balance_rms"] >= 1.5 * full["dcm_error_balance_rms"]
+    assert off["fell"] or off["dcm_error_balance_rms"] >= 2.0 * full["dcm_error_balance_rms"]
     assert both["fell"] or both["dcm_error_balance_rms"] >= 3.0 * full["dcm_error_balance_rms"]
     # the full method's ST tracks exactly this reference (19a): its two metrics coincide
     assert full["dcm_error_balance_rms"] == pytest.approx(full["dcm_error_st_rms"], rel=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms (vs the PG) no-compensation / full = 0.48: the "
+@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms (vs the PG) no-compensation / full = 0.79: the "
                                        "CoM strategy moves the DCM off the PG's on purpose (19a), and the "
                                        "position-controlled robot does not fall without it; see the issue note")
 def test_without_compensation_falls_or_doubles_the_dcm_error(runs):
@@ -54,8 +54,8 @@ def test_without_compensation_falls_or_doubles_the_dcm_error(runs):
     assert off["fell"] or off["dcm_error_rms"] >= 2.0 * full["dcm_error_rms"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms both-off / full = 0.89 (against the balancing "
-                                       "DCM 3.93): see the issue note")
+@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms both-off / full = 1.47 (against the balancing "
+                                       "DCM 6.35): see the issue note")
 def test_with_both_off_falls_or_triples_the_dcm_error(runs):
     both, full = runs["both_off"], runs["full"]
     assert both["fell"] or both["dcm_error_rms"] >= 3.0 * full["dcm_error_rms"]

@@ -90,8 +90,9 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         "zmp_in_planned_support_ratio": zmp_in_support_ratio(log, sole_points, settled, include_loaded=False),
         "dcm_error_rms": rms(dcm_err[settled]),
         "dcm_error_st_rms": rms(log["st.dcm_error"][settled]),
-        # against (19a) with the *measured* gamma_bar_L, whether or not the run's ST compensates: the DCM that balances
-        # the hand wrenches the robot actually feels, one reference for the full method and its ablations
+        # against (19a) with this run's *measured* gamma_bar_L (as the ST logs it, clamped; the clamp never acts in the
+        # shipped scenarios), whether or not the run's ST compensates: the target the full ST would track given the
+        # hand wrenches this run feels, defined alike for the full method and its ablations
         "dcm_error_balance_rms": rms(dcm_err[settled] + log["st.gamma_error_low"][settled]),
         "zmp_error_rms": rms(log["est.zmp"][settled] - log["pg.zmp"][settled]),
         "com_error_rms": rms(com_err[settled]),

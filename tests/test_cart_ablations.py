@@ -36,8 +36,8 @@ def test_compensation_shrinks_the_stabilizers_own_dcm_error(runs):
 
 
 def test_compensation_keeps_the_dcm_near_the_one_that_balances_the_measured_hand_wrenches(runs):
-    """Against one reference for every run — (19a) with each run's *measured* gamma_bar_L, the DCM that balances the
-    hand wrenches the robot feels — the uncompensated robot stays further from balance (measured 3.1x; the PG blind
+    """Against one definition for every run — (19a) with each run's *measured* gamma_bar_L, the target the full ST
+    would track given the hand wrenches that run feels — the uncompensated robot stays further from balance (measured 3.1x; the PG blind
     as well: 6.4x). The PG-relative metric below cannot show this: it counts the CoM strategy's shift as error."""
     full, off, both = runs["full"], runs["no_compensation"], runs["both_off"]
     assert off["fell"] or off["dcm_error_balance_rms"] >= 2.0 * full["dcm_error_balance_rms"]

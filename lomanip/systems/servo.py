@@ -33,7 +33,7 @@ class ServoTargetInterpolator(LeafSystem):
             raise ValueError("ServoTargetInterpolator: controller_period and plant_time_step must be > 0, got "
                              f"{controller_period}, {plant_time_step}")
         ratio = controller_period / plant_time_step
-        if abs(ratio - round(ratio)) > 1e-9:
+        if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(f"ServoTargetInterpolator: plant_time_step {plant_time_step} must divide the controller "
                              f"period {controller_period}")
         self._n, self._dt, self._h = num_joints, controller_period, plant_time_step

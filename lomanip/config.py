@@ -253,10 +253,10 @@ class WrenchQpConfig:
 @dataclass
 class FootDampingConfig:
     """Foot damping control (foot_damping.py); mc_rtc's laws, our gains (mc_rtc's JVRC-1 0.01 and 1e-4 measure worse
-    on test case 1 and stepping in place: README). Ankle (CoP)
-    damping: angular velocity = ``cop_admittance`` x (measured - desired sole torque), saturated; foot force
-    difference control in double support: relative vertical velocity = ``dfz_admittance`` x force-difference error -
-    ``dfz_damping`` x height difference; ``vdc_frequency`` pulls the mean height offset back to 0."""
+    on test case 1 and stepping in place: README). Ankle (CoP) damping: angular velocity = ``cop_admittance`` x
+    (measured - desired sole torque), saturated; foot force difference control in double support: relative vertical
+    velocity = ``dfz_admittance`` x force-difference error - ``dfz_damping`` x height difference; ``vdc_frequency``
+    pulls the mean height offset back to 0."""
 
     cop_admittance: float = 0.005  # rad / (N m s)
     max_angular_velocity: float = 0.3  # rad/s

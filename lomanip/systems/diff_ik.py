@@ -324,6 +324,7 @@ class DifferentialIK(LeafSystem):
         self._nq, self._nv = nq, nv
         # state: q, v, commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts, contact flags
         nj = len(robot.joint_names)
+        self._ff_start = nq + nv + 23  # the feed-forward torques (nj) close the state
         x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(3), np.zeros(6), np.ones(2),
                              np.zeros(nj)])
         self._x = self.DeclareDiscreteState(BasicVector(x0))
@@ -410,7 +411,7 @@ class DifferentialIK(LeafSystem):
         out[o + 3 : o + 9] = shifts.ravel()
         out[o + 9 : o + 11] = contact
         if self.cfg.torque_feedforward:
-            out[o + 11 :] = self._feedforward(context, contact)
+            out[self._ff_start :] = self._feedforward(context, contact)
 
     def _feedforward(self, context, contact) -> np.ndarray:
         """The joint servo's feed-forward (actuator order): the static torques of the control robot's configuration
@@ -444,7 +445,7 @@ class DifferentialIK(LeafSystem):
         output.get_mutable_value()[:] = x[self._nq + self._nv + 6 : self._nq + self._nv + 12]
 
     def _calc_ff(self, context, output):
-        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[self._nq + self._nv + 23 :]
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[self._ff_start :]
 
     def _calc_anchor(self, context, output):
         output.get_mutable_value()[:] = self._tail(context.get_discrete_state(self._x).get_value())[0]

@@ -34,6 +34,11 @@ VARIANTS = {
     "cart_pushing_turn": [("cart_pushing_turn", [])],
     "cart_pushing_high_friction": [("cart_pushing_high_friction", [])],
     "cart_pushing_friction_change": [("cart_pushing_friction_change", [])],
+    "cart_pushing_sticky_region": [
+        ("cart_pushing_sticky_region", []),
+        ("cart_pushing_sticky_region-no_compensation", ["st.force_error_compensation=false"]),
+        ("cart_pushing_sticky_region-pg_ignores_hands", ["pg.hand_wrenches=ignore"]),
+    ],
 }
 
 

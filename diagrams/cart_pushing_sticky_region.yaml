@@ -1,0 +1,17 @@
+description: "cart_pushing with a sticky middle region: effective friction 0.10, 0.60, 0.05 while expecting 0.10 (in region b the hands push about 77 N where the PG planned 10 N)"
+duration: 23.0
+plan:
+  footsteps: {start_time: 1.0, step_duration: 1.0, double_support_ratio: 0.2}
+cart:
+  enabled: true
+  follow_distance: 0.65
+  expected_friction: 0.10
+  # each gripper holds the handle through a LinearBushingRollPitchYaw
+  grasp: {force_stiffness: 3000.0, force_damping: 100.0, torque_stiffness: 50.0, torque_damping: 1.0}
+  # [t, x, y, yaw_deg] of the cart origin: accelerate, cruise at ~0.14 m/s, decelerate
+  waypoints: [[2.0, 0.65, 0.0, 0.0], [4.0, 0.78, 0.0, 0.0], [17.0, 2.52, 0.0, 0.0], [19.0, 2.65, 0.0, 0.0]]
+  regions:
+    - {name: a, center: [0.54, 0.0], size: [2.08, 2.0], friction: 0.10}
+    - {name: b, center: [2.045, 0.0], size: [0.93, 2.0], friction: 0.60}
+    - {name: c, center: [4.0, 0.0], size: [2.98, 2.0], friction: 0.05}
+hand_impedance: {enabled: true}

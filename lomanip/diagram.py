@@ -575,11 +575,14 @@ def body_loads(cfg: cfgmod.ScenarioConfig, plant, robot) -> list:
     return out
 
 
-def build_plant_only(cfg: cfgmod.ScenarioConfig) -> tuple[Diagram, object]:
+def build_plant_only(cfg: cfgmod.ScenarioConfig, inputs=None) -> tuple[Diagram, object]:
     """The simulation plant of ``build_closed_loop`` (same model, contact and time step) with its PD actuators holding
-    the nominal posture from a constant desired state: the cost of the physics alone."""
+    the nominal posture from a constant desired state: the cost of the physics alone.
+
+    ``inputs``: (desired_state, actuation) Drake trajectories (e.g. zero-order holds of what a closed loop fed its
+    plant) played by C++ ``TrajectorySource``s instead: the physics of that motion without the controller."""
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from pydrake.systems.primitives import ConstantVectorSource
+    from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 
     from lomanip.robot import add_floor, add_jvrc, load_robot_model, nominal_configuration
 
@@ -600,6 +603,11 @@ def build_plant_only(cfg: cfgmod.ScenarioConfig) -> tuple[Diagram, object]:
     q0 = nominal_configuration(robot)
     plant.SetDefaultPositions(robot.instance, q0)
     qj = np.array([q0[plant.GetJointByName(n, robot.instance).position_start()] for n in robot.joint_names])
-    src = builder.AddNamedSystem("hold", ConstantVectorSource(np.concatenate([qj, np.zeros(qj.size)])))
+    if inputs is None:
+        src = builder.AddNamedSystem("hold", ConstantVectorSource(np.concatenate([qj, np.zeros(qj.size)])))
+    else:
+        src = builder.AddNamedSystem("desired_state", TrajectorySource(inputs[0]))
+        tau = builder.AddNamedSystem("actuation", TrajectorySource(inputs[1]))
+        builder.Connect(tau.get_output_port(), plant.get_actuation_input_port(robot.instance))
     builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(robot.instance))
     return builder.Build(), plant

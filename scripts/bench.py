@@ -8,6 +8,10 @@ closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_s
 Real-time factors are medians over the repeats; the ratio is of the median wall times (and, less sensitive to other
 load on the machine, of the median CPU times of this process). A last closed-loop run with
 every block's callbacks timed (lomanip.timing.BlockTimer) gives each block's median exclusive time per controller tick.
+
+A third run separates the physics of the motion from the controller: the plant alone replaying, from C++
+trajectory sources, the desired state and feed-forward torques the closed loop fed it at every plant step
+(``plant_replay_rtf``; the robot steps as in the closed loop, with no Python in the loop).
 """
 
 import argparse
@@ -24,14 +28,40 @@ from lomanip.overrides import apply_overrides
 from lomanip.timing import BlockTimer
 
 
-def plant_only_wall(cfg, duration: float) -> tuple[float, float]:
-    """(wall, CPU) seconds of the plant alone simulating ``duration``."""
-    diagram, _ = build_plant_only(cfg)
+def plant_only_wall(cfg, duration: float, inputs=None) -> tuple[float, float]:
+    """(wall, CPU) seconds of the plant alone simulating ``duration`` (holding the posture, or replaying
+    ``inputs``)."""
+    diagram, _ = build_plant_only(cfg, inputs)
     sim = Simulator(diagram)
     sim.Initialize()
     t0, c0 = time.perf_counter(), time.process_time()
     sim.AdvanceTo(duration)
     return time.perf_counter() - t0, time.process_time() - c0
+
+
+def record_plant_inputs(cfg, duration: float):
+    """Zero-order holds of the desired state and actuation the closed loop feeds its plant at each plant step."""
+    from pydrake.systems.framework import EventStatus
+    from pydrake.trajectories import PiecewisePolynomial
+
+    loop = build_closed_loop(cfg)
+    sim = Simulator(loop.diagram)
+    ctx = loop.plant.GetMyContextFromRoot(sim.get_context())
+    ports = (loop.plant.get_desired_state_input_port(loop.robot.instance),
+             loop.plant.get_actuation_input_port(loop.robot.instance))
+    times, values = [], ([], [])
+
+    def monitor(context):  # after each step: the inputs the next plant step will use
+        times.append(context.get_time())
+        for port, vals in zip(ports, values):
+            vals.append(port.Eval(ctx).copy())
+        return EventStatus.DidNothing()
+
+    sim.set_monitor(monitor)
+    sim.Initialize()
+    sim.AdvanceTo(duration)
+    t = np.array(times + [times[-1] + 1.0])
+    return tuple(PiecewisePolynomial.ZeroOrderHold(t, np.array(v + [v[-1]]).T) for v in values)
 
 
 def closed_loop_wall(cfg, duration: float) -> tuple[float, float, bool]:
@@ -52,9 +82,10 @@ def main(argv=None):
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), args.set)
-    plant_walls, loop_walls, plant_cpu, loop_cpu = [], [], [], []
+    plant_walls, loop_walls, plant_cpu, loop_cpu, replay_walls = [], [], [], [], []
     fell = False
-    for _ in range(args.repeats):  # interleaved, so that machine noise hits both alike
+    replay = record_plant_inputs(cfg, args.duration)
+    for _ in range(args.repeats):  # interleaved, so that machine noise hits all alike
         wall, cpu = plant_only_wall(cfg, args.duration)
         plant_walls.append(wall)
         plant_cpu.append(cpu)
@@ -62,6 +93,7 @@ def main(argv=None):
         loop_walls.append(wall)
         loop_cpu.append(cpu)
         fell |= f
+        replay_walls.append(plant_only_wall(cfg, args.duration, replay)[0])
     d = args.duration
     res = {
         "scenario": args.scenario,
@@ -71,6 +103,7 @@ def main(argv=None):
         "contact": cfg.sim.contact,
         "plant_only_rtf": d / float(np.median(plant_walls)),
         "closed_loop_rtf": d / float(np.median(loop_walls)),
+        "plant_replay_rtf": d / float(np.median(replay_walls)),
         "closed_over_plant_wall_ratio": float(np.median(loop_walls) / np.median(plant_walls)),
         "closed_over_plant_cpu_ratio": float(np.median(loop_cpu) / np.median(plant_cpu)),
         "closed_loop_fell": fell,
@@ -78,6 +111,7 @@ def main(argv=None):
         "closed_loop_walls_s": loop_walls,
         "plant_only_cpu_s": plant_cpu,
         "closed_loop_cpu_s": loop_cpu,
+        "plant_replay_walls_s": replay_walls,
     }
     ticks = int(round(d / cfg.pg.dt))
     with BlockTimer(cfg.pg.dt) as timer:
@@ -88,7 +122,8 @@ def main(argv=None):
                                                       if not k.startswith("st."))
     print(f"plant only: real-time factor {res['plant_only_rtf']:.2f}; closed loop ({args.scenario}): "
           f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f} "
-          f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f})")
+          f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f}); the plant replaying the closed loop's inputs: "
+          f"{res['plant_replay_rtf']:.2f}")
     print("median exclusive time per 2 ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")

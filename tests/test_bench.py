@@ -1,0 +1,45 @@
+"""scripts/bench.py: the replay that separates the physics of the closed loop's motion from its controller."""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from lomanip.config import load_scenario, resolve_scenario_path
+from lomanip.diagram import build_closed_loop, build_plant_only
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import bench  # noqa: E402
+
+
+def _final_state(diagram, plant, duration):
+    sim = Simulator(diagram)
+    sim.Initialize()
+    sim.AdvanceTo(duration)
+    return plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(sim.get_context()))
+
+
+def test_the_replayed_plant_reproduces_the_closed_loops_physics_exactly():
+    """The plant alone fed, from C++ sources, what the closed loop fed it at each plant step ends in the closed
+    loop's state to the last bit: the replay's cost is the cost of the same physics."""
+    cfg = load_scenario(resolve_scenario_path("step_in_place"))
+    duration = 1.6  # into the first swing
+    inputs = bench.record_plant_inputs(cfg, duration)
+    loop = build_closed_loop(cfg)
+    x_loop = _final_state(loop.diagram, loop.plant, duration)
+    x_replay = _final_state(*build_plant_only(cfg, inputs), duration)
+    x_hold = _final_state(*build_plant_only(cfg), duration)
+    assert np.array_equal(x_replay, x_loop)
+    assert np.abs(x_hold - x_loop).max() > 1e-3  # the closed loop did move the robot
+
+
+def test_bench_reports_both_factors_their_ratio_and_the_blocks(tmp_path):
+    out = tmp_path / "bench.json"
+    assert bench.main(["--duration", "0.2", "--repeats", "1", "--json", str(out)]) == 0
+    res = json.loads(out.read_text())
+    for key in ("plant_only_rtf", "closed_loop_rtf", "plant_replay_rtf", "closed_over_plant_wall_ratio"):
+        assert res[key] > 0.0, key
+    assert res["closed_over_plant_wall_ratio"] > 1.0
+    assert res["block_median_us_per_tick"]["diff_ik"] > 0.0

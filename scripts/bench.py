@@ -12,6 +12,9 @@ every block's callbacks timed (lomanip.timing.BlockTimer) gives each block's med
 A third run separates the physics of the motion from the controller: the plant alone replaying, from C++
 trajectory sources, the desired state and feed-forward torques the closed loop fed it at every plant step
 (``plant_replay_rtf``; the robot steps as in the closed loop, with no Python in the loop).
+
+``--scenario NAME`` times another scenario's closed loop against the same robot-and-floor plant; the plant-only model
+has no cart and no external loads, so for such scenarios the replay is skipped (reported as null).
 """
 
 import argparse
@@ -40,11 +43,14 @@ def plant_only_wall(cfg, duration: float, inputs=None) -> tuple[float, float]:
 
 
 def record_plant_inputs(cfg, duration: float):
-    """Zero-order holds of the desired state and actuation the closed loop feeds its plant at each plant step."""
+    """Zero-order holds of the desired state and actuation the closed loop feeds its plant at each plant step, or
+    None when the scenario has a cart or external loads (the plant-only model has neither: no replay of its physics)."""
     from pydrake.systems.framework import EventStatus
     from pydrake.trajectories import PiecewisePolynomial
 
     loop = build_closed_loop(cfg)
+    if loop.cart is not None or "loads" in loop.systems or "hand_load" in loop.systems:
+        return None
     sim = Simulator(loop.diagram)
     ctx = loop.plant.GetMyContextFromRoot(sim.get_context())
     ports = (loop.plant.get_desired_state_input_port(loop.robot.instance),
@@ -93,7 +99,8 @@ def main(argv=None):
         loop_walls.append(wall)
         loop_cpu.append(cpu)
         fell |= f
-        replay_walls.append(plant_only_wall(cfg, args.duration, replay)[0])
+        if replay is not None:
+            replay_walls.append(plant_only_wall(cfg, args.duration, replay)[0])
     d = args.duration
     res = {
         "scenario": args.scenario,
@@ -103,7 +110,7 @@ def main(argv=None):
         "contact": cfg.sim.contact,
         "plant_only_rtf": d / float(np.median(plant_walls)),
         "closed_loop_rtf": d / float(np.median(loop_walls)),
-        "plant_replay_rtf": d / float(np.median(replay_walls)),
+        "plant_replay_rtf": d / float(np.median(replay_walls)) if replay_walls else None,
         "closed_over_plant_wall_ratio": float(np.median(loop_walls) / np.median(plant_walls)),
         "closed_over_plant_cpu_ratio": float(np.median(loop_cpu) / np.median(plant_cpu)),
         "closed_loop_fell": fell,
@@ -123,7 +130,7 @@ def main(argv=None):
     print(f"plant only: real-time factor {res['plant_only_rtf']:.2f}; closed loop ({args.scenario}): "
           f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f} "
           f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f}); the plant replaying the closed loop's inputs: "
-          f"{res['plant_replay_rtf']:.2f}")
+          + (f"{res['plant_replay_rtf']:.2f}" if replay_walls else "not measured (cart or external loads)"))
     print("median exclusive time per 2 ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")

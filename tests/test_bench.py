@@ -43,3 +43,8 @@ def test_bench_reports_both_factors_their_ratio_and_the_blocks(tmp_path):
         assert res[key] > 0.0, key
     assert res["closed_over_plant_wall_ratio"] > 1.0
     assert res["block_median_us_per_tick"]["diff_ik"] > 0.0
+
+
+def test_no_replay_where_the_plant_only_model_lacks_the_scenarios_cart():
+    cfg = load_scenario(resolve_scenario_path("cart_pushing"))
+    assert bench.record_plant_inputs(cfg, 0.01) is None

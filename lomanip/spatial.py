@@ -43,6 +43,20 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
 
 
+def rpy_from_quaternion(q) -> np.ndarray:
+    """(roll, pitch, yaw) of the rotation of quaternion q = (w, x, y, z) (normalised here), as ``rpy_from_rotation``
+    of its matrix (only the five entries the angles need are formed)."""
+    w, x, y, z = np.asarray(q, dtype=float).tolist()
+    n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w * n, x * n, y * n, z * n
+    r00 = 1.0 - 2.0 * (y * y + z * z)
+    r10 = 2.0 * (x * y + w * z)
+    r20 = 2.0 * (x * z - w * y)
+    r21 = 2.0 * (y * z + w * x)
+    r22 = 1.0 - 2.0 * (x * x + y * y)
+    return np.array([math.atan2(r21, r22), math.atan2(-r20, math.hypot(r00, r10)), math.atan2(r10, r00)])
+
+
 def _log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> np.ndarray:
     """Rotation vector of the rotation matrix with these entries (row-major), in float arithmetic."""
     c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
@@ -78,9 +92,17 @@ def orientation_error(rpy, R: np.ndarray) -> np.ndarray:
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:
-    """Rotation matrix exp([w]x) (Rodrigues)."""
-    angle = math.sqrt(float(w @ w))
+    """Rotation matrix exp([w]x) (Rodrigues: I + sin(a) K + (1 - cos(a)) K^2 with K = [w / a]x, entry by entry in
+    float arithmetic)."""
+    wx, wy, wz = np.asarray(w, dtype=float).tolist()
+    angle = math.sqrt(wx * wx + wy * wy + wz * wz)
     if angle < 1e-12:
         return np.eye(3)
-    K = skew(np.asarray(w, float) / angle)
-    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+    x, y, z = wx / angle, wy / angle, wz / angle
+    s, c = math.sin(angle), math.cos(angle)
+    k = 1.0 - c
+    return np.array([
+        [c + k * x * x, k * x * y - s * z, k * x * z + s * y],
+        [k * x * y + s * z, c + k * y * y, k * y * z - s * x],
+        [k * x * z - s * y, k * y * z + s * x, c + k * z * z],
+    ])

@@ -60,20 +60,21 @@ class HandImpedanceControl(LeafSystem):
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
-        new = x.copy()
-        _, n_meas, f_meas = unpack_hand_wrenches(self._meas.Eval(context))
-        active = self._active.Eval(context) > 0.5
-        for i in range(2):
-            if not (self.cfg.enabled and active[i]):
-                new[i] = 0.0
-                continue
-            measured = np.concatenate([n_meas[i], f_meas[i]])
-            filt = low_pass_step(x[i, 2], measured, self._dt, self.cfg.wrench_filter_period)
-            R = rotation_rpy(self._pose[i].Eval(context)[3:])
-            err_w = filt - self._ref[i].Eval(context)
-            err = np.concatenate([R.T @ err_w[:3], R.T @ err_w[3:]])  # in the hand frame
-            new[i, 0], new[i, 1] = impedance_step(self.cfg, self._dt, x[i, 0], x[i, 1], err, self._gains)
-            new[i, 2] = filt
+        new = np.zeros((2, 3, 6))  # an inactive hand (or the block disabled) rests at p = dp = 0
+        active = self._active.Eval(context) > 0.5 if self.cfg.enabled else np.zeros(2, bool)
+        if active.any():
+            measured = self._meas.Eval(context).reshape(2, 9)[:, 3:]  # per hand (moment, force), world
+            filt = low_pass_step(x[:, 2], measured, self._dt, self.cfg.wrench_filter_period)
+            err = np.zeros((2, 6))
+            for i in (0, 1):
+                if active[i]:
+                    R = rotation_rpy(self._pose[i].Eval(context)[3:])
+                    # R^T (filtered - planned) for the moment and the force: the error in the hand frame
+                    err[i] = ((filt[i] - self._ref[i].Eval(context)).reshape(2, 3) @ R).ravel()
+            new[:, 0], new[:, 1] = impedance_step(self.cfg, self._dt, x[:, 0], x[:, 1], err, self._gains)
+            new[:, 2] = filt
+            if not active.all():
+                new[~active] = 0.0
         discrete_state.get_mutable_vector(self._x).get_mutable_value()[:] = new.ravel()
 
     def _calc_bundle(self, context, output):

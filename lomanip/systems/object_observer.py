@@ -6,11 +6,9 @@ Outputs ``pose`` 6 (x, y, z, roll, pitch, yaw) and ``velocity`` 6 (vx, vy, vz, w
 
 from __future__ import annotations
 
-import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
-from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
+from lomanip.spatial import rpy_from_quaternion
 from lomanip.systems.bundle import declare_bundle
 
 
@@ -24,6 +22,6 @@ class ObjectObserver(LeafSystem):
         x = self._state.Eval(context)
         v = output.get_mutable_value()
         v[:3] = x[4:7]
-        v[3:6] = RollPitchYaw(Quaternion(x[:4] / np.linalg.norm(x[:4]))).vector()
+        v[3:6] = rpy_from_quaternion(x[:4])
         v[6:9] = x[10:13]
         v[9:12] = x[7:10]

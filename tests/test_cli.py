@@ -54,5 +54,6 @@ def test_list_names_every_scenario(capsys):
     assert main(["list"]) == 0
     out = capsys.readouterr().out
     for name in ("stand", "step_in_place", "walk", "test_case_1", "test_case_2", "test_case_3", "plan_demo", "cart_pushing",
-                 "cart_pushing_turn", "cart_pushing_high_friction"):
+                 "cart_pushing_turn", "cart_pushing_high_friction", "cart_pushing_friction_change",
+                 "cart_pushing_sticky_region"):
         assert name in out

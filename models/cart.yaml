@@ -14,6 +14,6 @@ pad_radius: 0.01
 pad_friction: 1.0   # per-geometry coefficient of the pads; regions get the value that combines to the effective one
 # Contact of pads and regions: with Drake's defaults (stiffness from the penetration allowance, relaxation time 0.1 s)
 # the cart hops while it slides (up to 14 mm at mu 0.5) and the friction it feels is off by up to 7 %; these give
-# continuous contact and friction within 0.5 % (tests/test_cart.py).
+# continuous contact and friction within 2 % (tests/test_cart.py).
 pad_stiffness: 1.0e+5
 pad_relaxation_time: 0.0

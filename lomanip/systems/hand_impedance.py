@@ -63,7 +63,8 @@ class HandImpedanceControl(LeafSystem):
         new = np.zeros((2, 3, 6))  # an inactive hand (or the block disabled) rests at p = dp = 0
         active = self._active.Eval(context) > 0.5 if self.cfg.enabled else np.zeros(2, bool)
         if active.any():
-            measured = self._meas.Eval(context).reshape(2, 9)[:, 3:]  # per hand (moment, force), world
+            _, n_meas, f_meas = unpack_hand_wrenches(self._meas.Eval(context))
+            measured = np.concatenate([n_meas, f_meas], axis=1)  # per hand (moment, force), world
             filt = low_pass_step(x[:, 2], measured, self._dt, self.cfg.wrench_filter_period)
             err = np.zeros((2, 6))
             for i in (0, 1):

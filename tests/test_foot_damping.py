@@ -64,15 +64,43 @@ def test_cop_converges_to_the_desired_one_on_a_compliant_sole():
 
 
 def test_corrections_stay_bounded_under_a_persistent_error():
-    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.3, angle_leak_period=0.0)
+    """A persistent 5 cm CoP error the feet never reduce: the tilt moves at exactly max_angular_velocity until it
+    reaches max_angle, then holds there, and the velocity command (the pose command's derivative) drops to zero."""
+    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.05, angle_leak_period=0.0)
     sys, ctx = make(cfg)
     prev = np.zeros(6)
-    for k in range(1000):  # 2 s of a 5 cm CoP error that the feet never reduce
+    for k in range(1500):  # 3 s; A e = 0.005 * 15 N m = 0.075 rad/s > 0.05: rate saturated, 0.1 rad reached at 2 s
         corr = step(sys, ctx, [wrench(), wrench()], [wrench(0.05, 0.05), wrench(-0.05)])
-        assert np.all(np.abs(corr[:4] - prev[:4]) <= 0.3 * DT + 1e-12)  # rate saturated
+        moved = np.abs(corr[[0, 1, 3]] - prev[[0, 1, 3]])
+        if k < 999:
+            np.testing.assert_allclose(moved, 0.05 * DT, rtol=1e-9)
+        elif k > 1000:
+            np.testing.assert_array_equal(moved, 0.0)
         prev = corr
     np.testing.assert_allclose(np.abs(corr[[0, 1, 3]]), [0.1, 0.1, 0.1])  # angle saturated (right: pitch only)
-    assert np.all(np.isfinite(corr))
+    assert corr[2] == 0.0  # no roll error on the right foot
+    for f in ("left", "right"):
+        np.testing.assert_array_equal(sys.GetOutputPort(f"{f}_foot_velocity_command").Eval(ctx)[3:], 0.0)
+
+
+def test_velocity_command_is_the_pose_commands_derivative():
+    """Through the rate-saturated ramp and into the angle bound, the commanded angular velocity is the finite
+    difference of the commanded orientation (the IK tracks both; a velocity pushing against a held pose would fight
+    the position task)."""
+    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.02, max_angular_velocity=0.05, angle_leak_period=0.0)
+    sys, ctx = make(cfg)
+    pose_prev = sys.GetOutputPort("left_foot_pose_command").Eval(ctx).copy()
+    for k in range(400):  # the bound is reached after 200 ticks
+        step(sys, ctx, [wrench(), wrench()], [wrench(0.05, 0.0), wrench()])
+        pose = sys.GetOutputPort("left_foot_pose_command").Eval(ctx).copy()
+        omega = sys.GetOutputPort("left_foot_velocity_command").Eval(ctx)[3:]
+        # the step from the previous pose command is the rate the state carries for this tick
+        from lomanip.spatial import orientation_error, rotation_rpy
+
+        step_w = orientation_error(pose[3:], rotation_rpy(pose_prev[3:])) / DT
+        np.testing.assert_allclose(omega, step_w, atol=1e-9)
+        pose_prev = pose
+    np.testing.assert_array_equal(omega, 0.0)
 
 
 def test_force_difference_control_lowers_the_under_loaded_foot_and_converges():
@@ -112,3 +140,29 @@ def test_leaky_corrections_settle_at_admittance_times_leak_times_error():
     for _ in range(1500):  # 3 s = 10 leak periods
         corr = step(sys, ctx, [wrench(fz=300.0), wrench(fz=300.0)], [meas, wrench(fz=300.0)])
     assert corr[1] == pytest.approx(0.005 * 0.3 * (-6.0), rel=1e-3)
+
+
+def test_vertical_drift_compensation_returns_the_mean_height_offset_to_zero():
+    """Equal measured and desired forces (no difference error), both feet raised 1 cm: the mean offset decays as
+    (1 - vdc_frequency dt)^k."""
+    cfg = FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0)
+    sys, ctx = make(cfg)
+    ctx.SetDiscreteState(0, [0.0, 0.0, 0.0, 0.0, 0.01, 0.01])
+    for _ in range(1000):  # 2 s
+        corr = step(sys, ctx, [wrench(fz=300.0), wrench(fz=300.0)], [wrench(fz=300.0), wrench(fz=300.0)])
+    expected = 0.01 * (1.0 - cfg.vdc_frequency * DT) ** 1000
+    np.testing.assert_allclose(corr[4:], [expected, expected], rtol=1e-9)
+    assert expected < 0.01 * 0.2  # it did decay (vdc_frequency 1/s)
+
+
+def test_a_lifted_foot_releases_its_corrections_over_the_release_period():
+    cfg = FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0)
+    sys, ctx = make(cfg)
+    start = np.array([0.01, -0.02, 0.015, -0.01, 0.002, -0.002])
+    ctx.SetDiscreteState(0, start)
+    sys.GetInputPort("contact_phase").FixValue(ctx, [1.0, 0.0])  # the right foot lifts off
+    for _ in range(25):
+        corr = step(sys, ctx, [wrench(fz=600.0), np.zeros(6)], [wrench(fz=600.0), np.zeros(6)])
+    decay = (1.0 - DT / cfg.release_period) ** 25
+    np.testing.assert_allclose(corr[[2, 3, 5]], start[[2, 3, 5]] * decay, rtol=1e-9)
+    np.testing.assert_allclose(corr[[0, 1]], start[[0, 1]], atol=1e-12)  # no CoP error on the stance foot

@@ -33,7 +33,9 @@ FEET = ("left", "right")
 
 def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, desired, measured) -> tuple:
     """One tick of the damping laws. ``corr`` = [roll_L, pitch_L, roll_R, pitch_R, z_L, z_R]; ``desired``,
-    ``measured`` (2, 6) sole-frame wrenches. Returns (new corrections, their rates (6))."""
+    ``measured`` (2, 6) sole-frame wrenches. Returns (new corrections, their rates (6)): new = corr + dt rate, also
+    where a bound (``max_angle``, ``max_height_offset``) holds a correction, so that the velocity command is the pose
+    command's derivative."""
     rate = np.zeros(6)
     for i in range(2):
         if contact[i]:
@@ -51,9 +53,13 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
         for i in range(2):
             if contact[i]:
                 rate[4 + i] = -cfg.vdc_frequency * corr[4 + i]
-    new = corr + dt * rate
-    new[:4] = clamp(new[:4], -cfg.max_angle, cfg.max_angle)
-    new[4:] = clamp(new[4:], -cfg.max_height_offset, cfg.max_height_offset)
+    free = corr + dt * rate
+    new = free.copy()
+    new[:4] = clamp(free[:4], -cfg.max_angle, cfg.max_angle)
+    new[4:] = clamp(free[4:], -cfg.max_height_offset, cfg.max_height_offset)
+    held = new != free
+    if held.any():  # a bound holds these corrections: their rate is the step they really made (0 once at the bound)
+        rate[held] = (new[held] - corr[held]) / dt
     for i in range(2):
         if not contact[i]:  # a swing foot is not damped; what stance left on it fades out (no jump at lift-off)
             sl = [2 * i, 2 * i + 1, 4 + i]

@@ -20,9 +20,10 @@ def runs():
 
 
 def test_the_full_method_and_every_ablation_push_the_cart(runs):
+    """At cart_pushing's 15 N force errors none of them falls (see tests/test_cart_sticky_region.py for errors that
+    do topple the uncompensated robot), and each brings the cart to its plan."""
     for name, m in runs.items():
-        if m["fell"]:
-            continue
+        assert not m["fell"], (name, m["fall_time"], m["fall_reason"])
         assert m["cart_final_error_m"] <= 0.05, name
 
 

@@ -63,6 +63,18 @@ def test_response_depends_on_kappa_only_through_k_tilde():
     assert np.abs(scaled[1] - cf).max() / np.abs(cf).max() < 3e-3
 
 
+def test_sampled_loop_converges_to_the_closed_form_at_first_order_in_the_period():
+    """The deviation of the sampled loop from the continuous closed form (23) halves with the controller period:
+    the discretisation is the only difference."""
+    errs = []
+    for dt in (0.0005, 0.001, 0.002):
+        st, log, x0 = dcm_response(1.0, dt=dt)
+        cf = closed_form_23(1.0, np.array([st.k_i, st.k_p, st.k_d]), x0, log.time)[:, 1]
+        errs.append(np.abs(log["plant.dcm"][:, 0] - cf).max() / np.abs(cf).max())
+    assert errs[1] / errs[0] == pytest.approx(2.0, rel=0.1), errs
+    assert errs[2] / errs[1] == pytest.approx(2.0, rel=0.1), errs
+
+
 # ------------------------------------------------------------------------------------------ force-error compensation
 PERIODS = (2.0, 5.0, 10.0)
 CYCLES = (3, 2, 2)
@@ -136,6 +148,13 @@ def test_gamma_split_goes_to_com_strategy_slow_and_zmp_strategy_fast(compensatio
         assert amp == pytest.approx(2 * 0.9 * 30 / (M * GRAVITY), rel=0.05)
     assert share[10.0][0] >= 0.8, share
     assert share[2.0][1] >= 0.8, share
+    # each share is the first-order split's gain at the disturbance's frequency (T = gamma_split_period = 1 s):
+    # low 1 / |1 + j w T|, high w T / |1 + j w T| (10 s: 0.847 / 0.531, 5 s: 0.623 / 0.782, 2 s: 0.303 / 0.953)
+    T = StConfig().gamma_split_period
+    for period, (low, high) in share.items():
+        wt = 2 * np.pi / period * T
+        assert low == pytest.approx(1 / np.hypot(1, wt), rel=0.03), (period, share)
+        assert high == pytest.approx(wt / np.hypot(1, wt), rel=0.03), (period, share)
 
 
 def test_compensation_off_leaves_steady_error_of_the_uncompensated_loop(compensation_runs):
@@ -242,9 +261,15 @@ def test_force_error_filter_step_response_and_clamp():
         assert low == pytest.approx(err * (1 - (1 - dt / T) ** k), rel=1e-9)  # y += dt/T (x - y), from y = 0
         assert low + high == pytest.approx(err, rel=1e-12)  # (17)
         ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
-    # a large error is clamped to the limit on both parts
+    # a large error is clamped to the limit on both parts; the filter itself runs unclamped (as mc_rtc's)
     sys.GetInputPort("gamma_desired").FixValue(ctx, [1.0, 0.0])
     assert sys.GetOutputPort("gamma_error_high").Eval(ctx)[0] == pytest.approx(-0.1)
+    for _ in range(500):
+        ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+    unclamped = sys.GetOutputPort("gamma_error_low_unclamped").Eval(ctx)[0]
+    assert unclamped < -0.5  # well past the limit
+    assert sys.GetOutputPort("gamma_error_low").Eval(ctx)[0] == -0.1
+    assert sys.GetOutputPort("gamma_error_high").Eval(ctx)[0] == -0.1  # err - low_unclamped = -0.4 on its own
 
 
 def test_dcm_feedback_law_for_known_inputs():
@@ -283,9 +308,37 @@ def test_dcm_feedback_law_for_known_inputs():
         np.testing.assert_allclose(acc[:2], W**2 * (v["com_desired"][:2] - kappa * z_c + v["gamma_desired"]))
         pid = 1.5 * err + 0.3 * np.array([0.004, -0.002]) + 0.1 * rate
         np.testing.assert_allclose(acc[:2], v["com_acc_desired"][:2] - W**2 * pid - W**2 * high - W**2 / RHO * rate_h)
-        # integral update with anti-windup clamp
+        # integral update: from (0.004, -0.002) it integrates the error; at the limit, anti-windup holds it there
         new = sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value()
-        np.testing.assert_allclose(new, np.clip([0.004, -0.002] + 0.002 * err, -0.05, 0.05))
+        np.testing.assert_allclose(new, [0.004, -0.002] + 0.002 * err, rtol=1e-12)
+        start = st.integral_limit - 1e-6  # just below the limit, the error pushing outwards
+        ctx.SetDiscreteState(np.sign(err) * start)
+        new = sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value()
+        assert start + 0.002 * np.abs(err).min() > st.integral_limit  # the step would overshoot the limit
+        np.testing.assert_array_equal(new, np.sign(err) * st.integral_limit)
+
+
+def test_dcm_error_integral_leaks_towards_zero():
+    """With integral_leak_period T the integral follows d/dt I = err - I / T: from I0 with no error it decays as
+    (1 - dt / T)^k."""
+    from lomanip.systems.stabilizer import DcmFeedback
+
+    st = StConfig(k_i=0.5, integral_leak_period=0.5, zmp_lag_rho=RHO)
+    sys = DcmFeedback(st, 0.002, W)
+    ctx = sys.CreateDefaultContext()
+    zeros = {"com_vel_desired": 3, "com_acc_desired": 3, "zmp_desired": 2, "gamma_desired": 2, "com_vel": 3, "zmp": 2,
+             "gamma_measured": 2, "gamma_error_low": 2, "gamma_error_high": 2, "gamma_error_high_rate": 2,
+             "zmp_command_offset": 2}
+    for name, n in zeros.items():
+        sys.GetInputPort(name).FixValue(ctx, np.zeros(n))
+    sys.GetInputPort("com_desired").FixValue(ctx, [0.0, 0.0, H])
+    sys.GetInputPort("com").FixValue(ctx, [0.0, 0.0, H])  # on the plan: no DCM error
+    sys.GetInputPort("kappa_desired").FixValue(ctx, [1.0])
+    ctx.SetDiscreteState([0.02, -0.01])
+    for _ in range(250):  # 0.5 s = T
+        ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+    np.testing.assert_allclose(ctx.get_discrete_state_vector().get_value(),
+                               np.array([0.02, -0.01]) * (1 - 0.002 / 0.5) ** 250, rtol=1e-9)
 
 
 def test_force_error_does_not_depend_on_the_world_origin():

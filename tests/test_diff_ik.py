@@ -80,19 +80,27 @@ def test_joint_limits_hold_and_out_of_reach_degrades_gracefully(robot, offset, l
     start = t.hand_pose[0, :3].copy()
     t.hand_pose[0, :3] += offset
     q = robot.q_nominal.copy()
-    for _ in range(400):
-        q, v = ik.step(q, t)
-        assert np.all(np.isfinite(q)) and within_limits(robot, q)
-    ik.set_q(q)
-    p, _ = ik.frame_pose("left_gripper")
-    d0, d1 = np.linalg.norm(start - t.hand_pose[0, :3]), np.linalg.norm(p - t.hand_pose[0, :3])
-    assert d1 < d0 - 0.05  # it got as close as it could
+    lo, hi = robot.plant.GetPositionLowerLimits()[7:], robot.plant.GetPositionUpperLimits()[7:]
+    margin = math.radians(IkConfig().joint_limit_margin_deg)
+
+    def run(q, ticks):
+        for _ in range(ticks):
+            q, v = ik.step(q, t)
+            assert np.all(np.isfinite(q))
+            assert np.min(np.minimum(q[7:] - lo, hi - q[7:])) >= margin - 1e-9  # the IK keeps its own margin
+        ik.set_q(q)
+        return q, np.linalg.norm(ik.frame_pose("left_gripper")[0] - t.hand_pose[0, :3])
+
+    q, d1 = run(q, 1600)  # 3.2 s: the hand moves at most max_feedback_speed
+    d0 = np.linalg.norm(start - t.hand_pose[0, :3])
+    assert d1 < d0 - 0.05  # it moved the hand towards the target ...
+    q, d2 = run(q, 400)
+    assert d1 - d2 < 1e-3  # ... and had settled: as close as it can get
     e = errors(ik, q, t)  # the feet did not let go to chase the hand
-    assert e["left_sole"][0] < 5e-3 and e["right_sole"][0] < 5e-3
+    assert e["left_sole"][0] < 1e-3 and e["right_sole"][0] < 1e-3
     if limited:
         assert ik.osqp_calls > 0  # the limits became active and the bounded QP handled them
-        lo, hi = robot.plant.GetPositionLowerLimits(), robot.plant.GetPositionUpperLimits()
-        assert np.min(np.minimum(q[7:] - lo[7:], hi[7:] - q[7:])) < math.radians(1.0) + 1e-6
+        assert np.min(np.minimum(q[7:] - lo, hi - q[7:])) == pytest.approx(margin, abs=1e-6)  # at the margin
 
 
 def test_com_jacobian_from_the_mass_matrix_is_drakes(robot):

@@ -12,16 +12,26 @@ W = omega(0.825)
 
 
 @pytest.fixture(scope="module")
-def setup():
+def model():
     robot = control_robot()
     est = StateEstimator(robot, W)
-    ctx = est.CreateDefaultContext()
     rng = np.random.default_rng(0)
     q = robot.q_nominal.copy()
     v = np.zeros(robot.plant.num_velocities())
     v[3:6] = [0.1, -0.05, 0.0]  # base translating
     v[6:] = rng.normal(0, 0.1, v.size - 6)
+    return robot, est, q, v
+
+
+@pytest.fixture
+def setup(model):
+    """A fresh context per test, every input fixed (feet 300 N each at the sensor, hands unloaded)."""
+    robot, est, q, v = model
+    ctx = est.CreateDefaultContext()
     est.GetInputPort("robot_state").FixValue(ctx, np.concatenate([q, v]))
+    for side in ("left", "right"):
+        est.GetInputPort(f"{side}_foot_ft").FixValue(ctx, [0, 0, 0, 0, 0, 300])
+        est.GetInputPort(f"{side}_hand_ft").FixValue(ctx, np.zeros(6))
     return robot, est, ctx, q, v
 
 
@@ -30,9 +40,6 @@ def test_com_and_dcm(setup):
     plant = robot.plant
     pc = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(pc, np.concatenate([q, v]))
-    for side in ("left", "right"):
-        est.GetInputPort(f"{side}_foot_ft").FixValue(ctx, [0, 0, 0, 0, 0, 300])
-        est.GetInputPort(f"{side}_hand_ft").FixValue(ctx, np.zeros(6))
     com = plant.CalcCenterOfMassPositionInWorld(pc)
     vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(pc)
     np.testing.assert_allclose(est.GetOutputPort("com").Eval(ctx), com, atol=1e-12)
@@ -85,3 +92,27 @@ def test_hand_wrenches_in_world_and_gamma(setup):
     assert est.GetOutputPort("kappa").Eval(ctx)[0] == pytest.approx(kappa)
     np.testing.assert_allclose(est.GetOutputPort("gamma").Eval(ctx), gamma, atol=1e-12)
     assert robot.mass * GRAVITY == pytest.approx(62.4 * GRAVITY)
+
+
+def test_a_foot_carrying_less_than_10_N_is_left_out_of_the_zmp(setup):
+    """A barely touching foot's CoP is noise: the ZMP is the loaded foot's CoP; with no foot loaded (both in the air),
+    the ZMP output falls back to the CoM's ground projection."""
+    robot, est, ctx, q, v = setup
+    plant = robot.plant
+    pc = plant.CreateDefaultContext()
+    plant.SetPositions(pc, q)
+    off = np.asarray(robot.model.feet["left"].sole_offset)
+    f = np.array([0.0, 0.0, 600.0])
+    r = off + np.array([0.03, 0.01, 0.0])
+    est.GetInputPort("left_foot_ft").FixValue(ctx, np.concatenate([cross3(r, f), f]))
+    # the right foot: 5 N at its toe, 10 cm ahead of the sole centre
+    off_r = np.asarray(robot.model.feet["right"].sole_offset)
+    f_r = np.array([0.0, 0.0, 5.0])
+    est.GetInputPort("right_foot_ft").FixValue(ctx, np.concatenate([cross3(off_r + [0.1, 0.0, 0.0], f_r), f_r]))
+    left_cop = est.GetOutputPort("left_cop").Eval(ctx)
+    np.testing.assert_allclose(est.GetOutputPort("zmp").Eval(ctx), left_cop, atol=1e-12)
+    X_r = robot.foot_bodies["right"].body_frame().CalcPoseInWorld(pc)
+    np.testing.assert_allclose(est.GetOutputPort("right_cop").Eval(ctx), X_r.multiply(off_r)[:2], atol=1e-12)
+    for side in ("left", "right"):
+        est.GetInputPort(f"{side}_foot_ft").FixValue(ctx, [0, 0, 0, 0, 0, 5.0])
+    np.testing.assert_allclose(est.GetOutputPort("zmp").Eval(ctx), est.GetOutputPort("com").Eval(ctx)[:2], atol=1e-12)

@@ -9,6 +9,7 @@ import scipy.signal
 from pydrake.systems.analysis import Simulator
 
 from lomanip.config import ConfigError, HandImpedanceConfig
+from lomanip.spatial import orientation_error, rotation_rpy
 from lomanip.systems.hand_impedance import HandImpedanceControl
 
 DT = 0.002
@@ -71,7 +72,9 @@ def test_step_response_is_the_specified_second_order_system_behind_the_wrench_fi
         y.append(command(sys, sim)[0] - ref[0])
     y = np.array(y)
     final = Kf * e / K
-    assert np.max(np.abs(y - e * y_model)) < 0.03 * final
+    # within 1 % of the continuous model (measured 0.3 %: the 2 ms discretisation); a wrench filter of 0.02 s
+    # instead of 0.05 s would be off by 2.6 %
+    assert np.max(np.abs(y - e * y_model)) < 0.01 * final
     # overdamped (zeta = D / 2 sqrt(K M) = 5): no overshoot; 63 % of the way after roughly D / K + T s
     assert y.max() <= final * (1 + 1e-6)
     t63 = times[np.argmax(y >= 0.632 * final)]
@@ -105,3 +108,19 @@ def test_planned_wrench_is_not_an_error_and_offsets_are_capped():
 def test_bad_config_names_the_field(field, value, match):
     with pytest.raises(ConfigError, match=match):
         HandImpedanceControl(HandImpedanceConfig(**{field: value}), DT)
+
+
+def test_with_an_angular_gain_a_moment_error_turns_the_hand_by_kf_over_k():
+    """The rotation path: angular K_f = 1 and a yaw-moment error of 4 N m give the steady yaw offset n / K about the
+    hand's own z axis (here the world's: the hand is yawed 30 deg, which R^T e and R exp(p) must respect)."""
+    cfg = HandImpedanceConfig(wrench_gain=[1.0] * 6)
+    sys, sim, ref = hand_system(cfg, yaw=math.radians(30.0), measured_moment=(0.0, 0.0, 4.0))
+    sim.AdvanceTo(15.0)
+    expected = 4.0 / cfg.spring[2]
+    np.testing.assert_allclose(command(sys, sim)[3:], [0.0, 0.0, math.radians(30.0) + expected], atol=1e-6)
+    np.testing.assert_allclose(command(sys, sim)[:3], ref[:3], atol=1e-12)  # no force error: no translation
+    # a roll-moment error in world x, for the 30 deg yawed hand, is a rotation about world x as well
+    sys, sim, ref = hand_system(cfg, yaw=math.radians(30.0), measured_moment=(2.0, 0.0, 0.0))
+    sim.AdvanceTo(15.0)
+    turned = orientation_error(command(sys, sim)[3:], rotation_rpy(ref[3:]))  # world-frame rotation from ref
+    np.testing.assert_allclose(turned, [2.0 / cfg.spring[0], 0.0, 0.0], atol=1e-6)

@@ -179,6 +179,11 @@ def test_leaf_system_ports():
     sys.GetInputPort("contact_phase").FixValue(ctx, [1.0, 1.0])
     wl, wr = sys.GetOutputPort("left_foot_wrench").Eval(ctx), sys.GetOutputPort("right_foot_wrench").Eval(ctx)
     np.testing.assert_allclose(wl[3:] + wr[3:], f, rtol=1e-6, atol=1e-9)
+    # and the moments: the foot wrenches (about their sole centres) add up to the net moment about the origin, so
+    # their ZMP is the net wrench's
+    n = wl[:3] + np.cross(left[:3], wl[3:]) + wr[:3] + np.cross(right[:3], wr[3:])
+    np.testing.assert_allclose(n, np.cross(z, f), atol=1e-6)
+    np.testing.assert_allclose(wrench_zmp(n, wl[3:] + wr[3:]), z[:2], atol=1e-9)
     assert wl[5] > wr[5]  # the ZMP is on the left of the midpoint
     sole = sys.GetOutputPort("left_foot_wrench_sole").Eval(ctx)
     c, s = math.cos(math.radians(10)), math.sin(math.radians(10))

@@ -39,8 +39,18 @@ sim:
 """)
     assert not m["fell"]
     assert m["max_base_tilt_deg"] <= 5.0
-    # the push was felt, and recovered from
-    assert np.abs(log["st.dcm_error"]).max() > 0.005
+    # each push was felt, in its direction: the 10 N s impulse moves the DCM by at most what it would with the ZMP
+    # held, J / (m omega) (e^{omega tau} - 1) / (omega tau) = 5.5 cm, and the ST's ZMP reaction takes part of that;
+    # and recovered from
+    from lomanip.dynamics import omega
+
+    w = omega(0.825)
+    open_loop = 10.0 / (62.4 * w) * np.expm1(0.1 * w) / (0.1 * w)
+    t, e = log.time, log["st.dcm_error"]
+    for t0, axis, sign in ((1.0, 0, 1.0), (2.5, 1, 1.0), (4.0, 0, -1.0)):
+        window = (t >= t0) & (t < t0 + 1.0)
+        peak = e[window, axis][np.argmax(np.abs(e[window, axis]))]
+        assert 0.25 * open_loop < sign * peak < open_loop, (t0, peak, open_loop)
     assert np.abs(log["st.dcm_error"][-1]).max() < 0.005
 
 

@@ -84,12 +84,14 @@ def test_plan_satisfies_lipm_with_true_scale_and_offset(runs, name):
 
 def test_external_forces_move_the_com_by_minus_gamma(runs):
     _, log = runs["fore_aft"]
-    # steady standing before the steps: c = kappa z - gamma = -gamma (z = 0); 60 N backward at 0.85 m: CoM forward
+    # the force held constant, the steps in place moving nothing along x (the last one ends at 9.8 s): along x the CoM
+    # rests where c = kappa z - gamma = -gamma (z = 0); 60 N backward at 0.85 m: CoM forward. The preview law's
+    # equilibrium is exact (its gains sum to the state gain), so only the solver's rounding is left
     gamma = log["ref.gamma"]
     k = np.searchsorted(log.time, 9.9)
     c = log["pg.com"][k, 0]
     assert gamma[k, 0] == pytest.approx(-60 * 0.85 / (62.4 * 9.80665), rel=1e-9)
-    assert c == pytest.approx(-gamma[k, 0], abs=2e-3)
+    assert c == pytest.approx(-gamma[k, 0], abs=1e-6)
 
 
 def test_kappa_forced_to_one_misplaces_the_zmp_under_vertical_forces(runs):

@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from pydrake.systems.analysis import Simulator
 
 from lomanip.config import load_scenario, resolve_scenario_path
@@ -39,10 +40,17 @@ def test_bench_reports_both_factors_their_ratio_and_the_blocks(tmp_path):
     out = tmp_path / "bench.json"
     assert bench.main(["--duration", "0.2", "--repeats", "1", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
-    for key in ("plant_only_rtf", "closed_loop_rtf", "plant_replay_rtf", "closed_over_plant_wall_ratio"):
-        assert res[key] > 0.0, key
-    assert res["closed_over_plant_wall_ratio"] > 1.0
-    assert res["block_median_us_per_tick"]["diff_ik"] > 0.0
+    assert not res["closed_loop_fell"]
+    # the factors are sim time over the median walls, and the ratio the walls' ratio (one repeat: its own walls)
+    assert res["plant_only_rtf"] == pytest.approx(0.2 / res["plant_only_walls_s"][0], rel=1e-12)
+    assert res["closed_loop_rtf"] == pytest.approx(0.2 / res["closed_loop_walls_s"][0], rel=1e-12)
+    assert res["plant_replay_rtf"] == pytest.approx(0.2 / res["plant_replay_walls_s"][0], rel=1e-12)
+    assert res["closed_over_plant_wall_ratio"] == pytest.approx(res["plant_only_rtf"] / res["closed_loop_rtf"],
+                                                                rel=1e-12)
+    assert res["closed_over_plant_wall_ratio"] > 1.0  # the controller costs something
+    blocks = res["block_median_us_per_tick"]
+    assert blocks["stabilizer"] == pytest.approx(sum(v for k, v in blocks.items() if k.startswith("st.")))
+    assert min(blocks[k] for k in ("diff_ik", "estimator", "pattern_generator", "wrench_qp")) > 0.0
 
 
 def test_no_replay_where_the_plant_only_model_lacks_the_scenarios_cart():

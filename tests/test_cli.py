@@ -3,6 +3,7 @@
 import numpy as np
 
 from lomanip.cli import main
+from lomanip.config import load_scenario
 from lomanip.logs import Log
 
 
@@ -31,6 +32,15 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
                  "--set", "st.force_error_compensation=false"]) == 0
     for d in (a, b):
         assert (d / "metrics.json").stat().st_size > 100 and (d / "config.yaml").exists()
+    # the resolved configs say what ran, and the switch took effect: without compensation the ST's CoM target is
+    # the PG's CoM (no CoM strategy shift); with it, it is shifted by gamma_bar_L
+    assert load_scenario(a / "config.yaml").st.force_error_compensation
+    assert not load_scenario(b / "config.yaml").st.force_error_compensation
+    log_a, log_b = Log.load(a / "log.npz"), Log.load(b / "log.npz")
+    np.testing.assert_allclose(log_b["st.com_target"][:, :2], log_b["pg.com"][:, :2], atol=1e-12)
+    np.testing.assert_allclose(log_a["st.com_target"][:, :2], log_a["pg.com"][:, :2] - log_a["st.gamma_error_low"],
+                               atol=1e-12)
+    assert np.abs(log_a["st.gamma_error_low"]).max() > 1e-4  # the hand load's ramp did give a gamma error
     assert (a / "overview.png").exists() and not (b / "overview.png").exists()  # run plots unless --no-plot
     (a / "overview.png").unlink()
 

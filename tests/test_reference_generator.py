@@ -68,6 +68,10 @@ def test_contact_phase_and_swing(system):
     assert vz > 0.0  # rising
     # ZMP on the left (support) foot during the right swing, 2 cm inwards
     np.testing.assert_allclose(out(sys, ctx, "zmp_ref", 1.4), [0.0, 0.085], atol=1e-12)
+    # time left in the swing (the TouchdownDetector's window): 1.75 - t for the right foot, 0 for the support foot
+    for t in (1.06, 1.4, 1.7):
+        np.testing.assert_allclose(out(sys, ctx, "swing_remaining", t), [0.0, 1.75 - t], atol=1e-9)
+    np.testing.assert_array_equal(out(sys, ctx, "swing_remaining", 0.5), [0.0, 0.0])
 
 
 def test_horizons_are_the_next_samples(system):

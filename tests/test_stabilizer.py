@@ -196,6 +196,27 @@ def test_net_wrench_without_hand_forces():
     assert w[3] == pytest.approx(M * W**2 * 0.02, rel=1e-12)
 
 
+def test_net_wrench_saturates_a_vanishing_measured_kappa():
+    """Hands carrying (almost) the robot's weight drive kappa^a to 0, where (4) divides by nothing: the block uses
+    KAPPA_MIN instead and stays finite, with the CoM acceleration of kappa = KAPPA_MIN."""
+    from lomanip.systems.stabilizer import KAPPA_MIN
+
+    com = np.array([0.0, 0.0, H])
+    sys = NetFootWrench(M, W)
+    ctx = sys.CreateDefaultContext()
+    z_c = np.array([0.02, 0.0])
+    sys.GetInputPort("zmp_command").FixValue(ctx, z_c)
+    sys.GetInputPort("com").FixValue(ctx, com)
+    sys.GetInputPort("hand_wrenches").FixValue(ctx, np.zeros(18))
+    sys.GetInputPort("gamma_measured").FixValue(ctx, [0.0, 0.0])
+    for kappa in (0.0, -0.2, KAPPA_MIN):
+        sys.GetInputPort("kappa_measured").FixValue(ctx, [kappa])
+        w = sys.GetOutputPort("net_wrench").Eval(ctx)
+        assert np.all(np.isfinite(w))
+        # (4) at kappa = KAPPA_MIN: ddc_x = omega^2 (c_x - KAPPA_MIN z_x)
+        assert w[3] == pytest.approx(M * W**2 * (0.0 - KAPPA_MIN * z_c[0]), rel=1e-12)
+
+
 def test_net_wrench_with_hand_forces_balances_newton_euler():
     rng = np.random.default_rng(7)
     for _ in range(50):

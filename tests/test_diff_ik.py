@@ -138,13 +138,19 @@ def test_configuration_integration_is_exact_for_the_base_rotation():
 
 
 def test_leaf_system_outputs_the_control_robot_joints_in_actuator_order(robot):
-    sys = DifferentialIK(robot, IkConfig(), DT, robot.q_nominal, robot.q_nominal, np.array([0, 0, 0.825]))
+    """The desired state follows the plant's own actuator order (what its desired-state port expects), checked
+    against distinct joint values so that no two joints can be swapped unseen."""
+    q0 = robot.q_nominal.copy()
+    q0[7:] += 1e-3 * np.arange(1, q0.size - 6)
+    sys = DifferentialIK(robot, IkConfig(), DT, q0, robot.q_nominal, np.array([0, 0, 0.825]))
     ctx = sys.CreateDefaultContext()
     x = sys.GetOutputPort("desired_state").Eval(ctx)
-    for k, name in enumerate(robot.joint_names):
-        joint = robot.plant.GetJointByName(name)
-        assert x[k] == robot.q_nominal[joint.position_start()]
-    assert np.all(x[len(robot.joint_names):] == 0.0)
+    plant = robot.plant
+    actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
+    assert len(actuators) == x.size // 2
+    for k, actuator in enumerate(actuators):
+        assert x[k] == q0[actuator.joint().position_start()], actuator.name()
+    assert np.all(x[len(actuators):] == 0.0)
 
 
 def test_static_torques_are_drakes_inverse_dynamics_at_rest(robot):

@@ -67,3 +67,46 @@ sim:
     # the sensor reading itself is in the sensor frame: its norm is the applied force's
     ft = loop.systems["ft"].GetOutputPort("right_hand").Eval(loop.systems["ft"].GetMyContextFromRoot(root))
     assert np.linalg.norm(ft[3:]) == pytest.approx(np.linalg.norm(f), rel=1e-9)
+
+
+def test_sensor_convention_on_a_welded_link_reads_the_wrench_applied_beyond_it():
+    """One link welded to the world through a sensor joint whose child frame Jc is offset and rotated on the link; a
+    known wrench applied to the link at a point Q (gravity off). The reading, in Jc about its origin, is that wrench:
+    force R_JcW F, moment R_JcW (p_JcQ x F + n) — what the environment applies on the robot through the sensor."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import FixedOffsetFrame, SpatialInertia
+    from pydrake.systems.framework import DiagramBuilder
+
+    from lomanip.profiles import Level, WrenchProfile
+    from lomanip.systems.loads import WrenchLoads
+    from lomanip.systems.sensors import ForceTorqueSensor
+
+    b = DiagramBuilder()
+    plant = b.AddSystem(MultibodyPlant(1e-3))
+    link = plant.AddRigidBody("link", SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
+    X_LJc = RigidTransform(RollPitchYaw(0.3, -0.2, 0.5), [0.05, -0.02, 0.1])
+    jc = plant.AddFrame(FixedOffsetFrame("Jc", link.body_frame(), X_LJc))
+    X_WJp = RigidTransform(RollPitchYaw(0.0, 0.1, -0.4), [0.2, 0.3, 1.0])
+    joint = plant.WeldFrames(plant.world_frame(), jc, X_WJp)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    p_LQ = np.array([0.0, 0.08, -0.05])  # where the load acts, in the link frame
+    F, n = np.array([3.0, -20.0, 7.0]), np.array([0.5, 1.0, -2.0])  # world frame
+    loads = b.AddSystem(WrenchLoads([(link, p_LQ, WrenchProfile(levels=(Level(0.0, 0.0, F, n),)))], 1e-3, 1.0))
+    b.Connect(loads.get_output_port(), plant.get_applied_spatial_force_input_port())
+    sensor = b.AddSystem(ForceTorqueSensor(plant, {"s": joint}))
+    b.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(0.01)
+    ctx = sim.get_context()
+    reading = sensor.GetOutputPort("s").Eval(sensor.GetMyContextFromRoot(ctx))
+    pc = plant.GetMyContextFromRoot(ctx)
+    X_WJc = jc.CalcPoseInWorld(pc)
+    X_WL = link.EvalPoseInWorld(pc)
+    np.testing.assert_allclose(X_WJc.GetAsMatrix4(), X_WJp.GetAsMatrix4(), atol=1e-12)  # welded where planned
+    R_JcW = X_WJc.rotation().inverse().matrix()
+    p_JcQ_W = X_WL.multiply(p_LQ) - X_WJc.translation()
+    np.testing.assert_allclose(reading[3:], R_JcW @ F, atol=1e-9)
+    np.testing.assert_allclose(reading[:3], R_JcW @ (np.cross(p_JcQ_W, F) + n), atol=1e-9)

@@ -220,3 +220,70 @@ def test_leaf_system_feeds_forward_the_static_torques_in_actuator_order(robot, e
     tau = ik.static_torques(np.array([feet[0], np.zeros(6)]), hands[:, 3:])
     for k, name in enumerate(robot.joint_names):
         assert out[k] == pytest.approx(tau[robot.plant.GetJointByName(name).velocity_start()], abs=1e-9)
+
+
+def _ik_block(robot, contact=(1.0, 1.0), sole_shift=(0.0, 0.0), cfg=None):
+    """DifferentialIK with every input fixed at the nominal posture's targets; the measured soles shifted by
+    ``sole_shift`` (xy) from the control robot's."""
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    t = nominal_targets(ik, robot)
+    sys = DifferentialIK(robot, cfg or IkConfig(), DT, robot.q_nominal, robot.q_nominal, t.com)
+    ctx = sys.CreateDefaultContext()
+    sys.GetInputPort("com_target").FixValue(ctx, t.com)
+    sys.GetInputPort("com_vel_target").FixValue(ctx, np.zeros(3))
+    sys.GetInputPort("com_acc_command").FixValue(ctx, np.zeros(3))
+    sys.GetInputPort("hands_active").FixValue(ctx, [1.0, 1.0])
+    sys.GetInputPort("contact_phase").FixValue(ctx, list(contact))
+    for i, s in enumerate(FEET):
+        sys.GetInputPort(f"{s}_foot_pose").FixValue(ctx, t.foot_pose[i])
+        sys.GetInputPort(f"{s}_foot_velocity").FixValue(ctx, np.zeros(6))
+        measured = t.foot_pose[i].copy()
+        measured[:2] += sole_shift
+        sys.GetInputPort(f"{s}_sole_measured").FixValue(ctx, measured)
+        sys.GetInputPort(f"{s}_foot_wrench").FixValue(ctx, np.zeros(6))
+    for i, s in enumerate(HANDS):
+        sys.GetInputPort(f"{s}_hand_pose").FixValue(ctx, t.hand_pose[i])
+    sys.GetInputPort("hand_wrenches").FixValue(ctx, np.zeros(18))
+    return sys, ctx, t
+
+
+def test_the_control_robot_is_re_anchored_to_the_measured_stance_soles(robot):
+    """The real robot stands 1 cm / 2 cm off the control robot: the anchor offset follows that shift as a first-order
+    lag (anchor_period), and the control robot's CoM moves by -offset (world targets shifted into its frame) while
+    its stance soles stay put (their shift is the one they had at touchdown)."""
+    shift = np.array([0.01, 0.02])
+    sys, ctx, t = _ik_block(robot, sole_shift=shift)
+    T = IkConfig().anchor_period
+    ticks = 150  # 0.3 s = 3 anchor periods
+    for _ in range(ticks):
+        ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+    # the first tick has no solve to compare with yet: the lag runs over ticks - 1 updates (to within the micrometres
+    # the IK's stance soles move while the CoM task shifts the control robot)
+    expected = shift * (1 - (1 - DT / T) ** (ticks - 1))
+    np.testing.assert_allclose(sys.GetOutputPort("anchor_offset").Eval(ctx)[:2], expected, atol=1e-6)
+    assert sys.GetOutputPort("anchor_offset").Eval(ctx)[2] == 0.0  # z is not anchored
+    q = sys.GetOutputPort("q").Eval(ctx)
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    ik.set_q(q)
+    for i, s in enumerate(FEET):  # the stance soles kept the (zero) shift they had when the run started in contact
+        np.testing.assert_allclose(ik.frame_pose(f"{s}_sole")[0], t.foot_pose[i, :3], atol=1e-4)
+    np.testing.assert_allclose(ik.com()[:2], t.com[:2] - expected, atol=1e-3)
+
+
+def test_integrate_mode_tracks_the_com_integrated_from_the_st_acceleration(robot):
+    """com_mode 'integrate': the CoM task's target is the ST's ddc^c integrated on the control robot from the start
+    CoM (exact for a constant acceleration: c0 + a t^2 / 2, a t), the height taken from the target."""
+    sys, ctx, t = _ik_block(robot, cfg=IkConfig(com_mode="integrate"))
+    a = np.array([0.2, -0.1, 0.0])
+    sys.GetInputPort("com_acc_command").FixValue(ctx, a)
+    n = 50
+    for _ in range(n):
+        ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
+    cmd = sys.GetOutputPort("com_command").Eval(ctx)
+    time = n * DT
+    np.testing.assert_allclose(cmd[:2], t.com[:2] + 0.5 * a[:2] * time**2, atol=1e-12)
+    np.testing.assert_allclose(cmd[3:5], a[:2] * time, atol=1e-12)
+    # and the control robot's CoM follows it (its velocity as feed-forward): within 10 um of the 1.1 mm it moved
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    ik.set_q(sys.GetOutputPort("q").Eval(ctx))
+    np.testing.assert_allclose(ik.com()[:2], cmd[:2], atol=1e-5)

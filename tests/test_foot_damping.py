@@ -27,12 +27,22 @@ def wrench(cop_x=0.0, cop_y=0.0, fz=300.0):
     return np.array([cop_y * fz, -cop_x * fz, 0.0, 0.0, 0.0, fz])
 
 
-def step(sys, ctx, desired, measured):
+def step(sys, ctx, desired, measured, outputs=()):
+    """One tick: this tick's wrenches in, this tick's commands out (the block's outputs are its step from this
+    tick's inputs: no tick of delay), then the update that keeps them. Returns the corrections (and ``outputs``)."""
     for i, f in enumerate(("left", "right")):
         sys.GetInputPort(f"{f}_foot_wrench_desired").FixValue(ctx, desired[i])
         sys.GetInputPort(f"{f}_foot_wrench_measured").FixValue(ctx, measured[i])
+    corr = sys.GetOutputPort("corrections").Eval(ctx).copy()
+    extra = [sys.GetOutputPort(name).Eval(ctx).copy() for name in outputs]
     ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx))
-    return sys.GetOutputPort("corrections").Eval(ctx).copy()
+    np.testing.assert_array_equal(state(ctx), corr)  # the update keeps what the tick output
+    return (corr, *extra) if outputs else corr
+
+
+def state(ctx):
+    """The corrections the last tick commanded (what the feet now apply)."""
+    return ctx.get_discrete_state(0).get_value().copy()
 
 
 def test_cop_ahead_tilts_the_toe_up_and_left_lifts_the_left_edge():
@@ -40,10 +50,10 @@ def test_cop_ahead_tilts_the_toe_up_and_left_lifts_the_left_edge():
     corr = step(sys, ctx, [wrench(0.0), wrench()], [wrench(0.03), wrench()])  # measured CoP 3 cm ahead
     assert corr[1] < 0.0  # pitch about the sole y axis negative: toe up, unloads the toe
     sys, ctx = make()
-    corr = step(sys, ctx, [wrench(), wrench()], [wrench(0.0, 0.02), wrench()])  # measured CoP 2 cm to the left
+    corr, pose = step(sys, ctx, [wrench(), wrench()], [wrench(0.0, 0.02), wrench()],  # CoP 2 cm to the left
+                      outputs=["left_foot_pose_command"])
     assert corr[0] > 0.0  # roll about the sole x axis positive: the +y edge goes up
     # the tilt is about the sole's own axes: commanded orientation = R_ref * R(roll, pitch)
-    pose = sys.GetOutputPort("left_foot_pose_command").Eval(ctx)
     assert pose[5] == pytest.approx(LEFT[5], abs=1e-6) and pose[3] == pytest.approx(corr[0], rel=1e-6)
 
 
@@ -55,7 +65,7 @@ def test_cop_converges_to_the_desired_one_on_a_compliant_sole():
     desired = [wrench(0.01, -0.005, fz), wrench(0.0, 0.0, fz)]
     tau0 = wrench(0.04, 0.01, fz)[:2]  # CoP 3 cm ahead and 1.5 cm left of the desired at zero tilt
     for _ in range(3000):  # 6 s
-        corr = sys.GetOutputPort("corrections").Eval(ctx)
+        corr = state(ctx)  # the tilt the foot has
         tau = tau0 - K * corr[:2]
         meas = np.array([tau[0], tau[1], 0.0, 0.0, 0.0, fz])
         step(sys, ctx, desired, [meas, wrench(0.0, 0.0, fz)])
@@ -89,12 +99,12 @@ def test_velocity_command_is_the_pose_commands_derivative():
     the position task)."""
     cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.02, max_angular_velocity=0.05, angle_leak_period=0.0)
     sys, ctx = make(cfg)
-    pose_prev = sys.GetOutputPort("left_foot_pose_command").Eval(ctx).copy()
+    pose_prev = LEFT.copy()  # no correction yet
     for k in range(400):  # the bound is reached after 200 ticks
-        step(sys, ctx, [wrench(), wrench()], [wrench(0.05, 0.0), wrench()])
-        pose = sys.GetOutputPort("left_foot_pose_command").Eval(ctx).copy()
-        omega = sys.GetOutputPort("left_foot_velocity_command").Eval(ctx)[3:]
-        # the step from the previous pose command is the rate the state carries for this tick
+        _, pose, vel = step(sys, ctx, [wrench(), wrench()], [wrench(0.05, 0.0), wrench()],
+                            outputs=["left_foot_pose_command", "left_foot_velocity_command"])
+        omega = vel[3:]
+        # the step from the previous pose command is the rate this tick commands
         from lomanip.spatial import orientation_error, rotation_rpy
 
         step_w = orientation_error(pose[3:], rotation_rpy(pose_prev[3:])) / DT
@@ -111,7 +121,7 @@ def test_force_difference_control_lowers_the_under_loaded_foot_and_converges():
     corr = step(sys, ctx, desired, [wrench(fz=f0[0]), wrench(fz=f0[1])])
     assert corr[4] < 0.0 < corr[5]  # left foot down, right foot up
     for _ in range(5000):  # 10 s
-        corr = sys.GetOutputPort("corrections").Eval(ctx)
+        corr = state(ctx)  # the offsets the feet have
         f = f0 - Kz * corr[4:] + Kz * corr[4:].mean()  # lowering a foot loads it; the total stays m g
         step(sys, ctx, desired, [wrench(fz=f[0]), wrench(fz=f[1])])
     assert (f[0] - f[1]) == pytest.approx(350.0 - 262.0, abs=1.0)

@@ -15,13 +15,15 @@ Inputs: ``{left,right}_foot_pose`` 6 and ``{left,right}_foot_velocity`` 6 (refer
 ``{left,right}_foot_wrench_measured`` 6 (sole frame, at the sole centre, ground on foot).
 Outputs: ``{left,right}_foot_pose_command`` 6, ``{left,right}_foot_velocity_command`` 6, ``corrections`` 6
 (roll, pitch of each foot, z offset of each foot).
-State: the corrections (6) and the filtered measured wrenches (12).
+State: the corrections (6) and the filtered measured wrenches (12) as of the last tick. The outputs are those of
+this tick's step, computed from this tick's wrenches (the update keeps them): the sensor data of a tick reach the IK
+in the same tick (no discrete stage of delay between the QP and the IK).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from lomanip.config import FootDampingConfig, validate_damping
 from lomanip.dcm_control import low_pass_step
@@ -84,17 +86,23 @@ class FootDampingControl(LeafSystem):
         self._measured = [self.DeclareVectorInputPort(f"{f}_foot_wrench_measured", 6) for f in FEET]
         self._corr = self.DeclareDiscreteState(6)
         self._filt = self.DeclareDiscreteState(12)
-        self._rate = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         self._measured_buf, self._desired_buf = np.zeros((2, 6)), np.zeros((2, 6))
-        prereq = {self.discrete_state_ticket(i) for i in (self._corr, self._rate)}
-        prereq |= {port.ticket() for port in (*self._pose, *self._vel)}
         sizes = {f"{f}_foot_pose_command": 6 for f in FEET}
         sizes |= {f"{f}_foot_velocity_command": 6 for f in FEET}
         sizes["corrections"] = 6
-        self._layout, _ = declare_bundle(self, sizes, self._calc_bundle, prereq)
+        sizes["filtered_wrenches"] = 12  # the state the tick's update keeps, with the corrections
+        # the outputs are this tick's step from this tick's wrenches (no extra tick of latency into the IK)
+        prereq = {self.discrete_state_ticket(self._corr), self.discrete_state_ticket(self._filt),
+                  self.all_input_ports_ticket()}
+        self._layout, self._bundle = declare_bundle(self, sizes, self._calc_bundle, prereq)
 
     def _update(self, context, discrete_state):
+        out = self._bundle.Eval(context)
+        discrete_state.get_mutable_vector(self._corr).get_mutable_value()[:] = out[self._layout["corrections"]]
+        discrete_state.get_mutable_vector(self._filt).get_mutable_value()[:] = out[self._layout["filtered_wrenches"]]
+
+    def _calc_bundle(self, context, output):
         cfg = self.cfg
         contact = self._contact.Eval(context) > 0.5
         filt = context.get_discrete_state(self._filt).get_value().reshape(2, 6)
@@ -105,13 +113,6 @@ class FootDampingControl(LeafSystem):
         filt = low_pass_step(filt, measured, self._dt, cfg.wrench_filter_period)
         corr, rate = damping_step(cfg, self._dt, context.get_discrete_state(self._corr).get_value(), contact,
                                   desired, filt)
-        discrete_state.get_mutable_vector(self._corr).get_mutable_value()[:] = corr
-        discrete_state.get_mutable_vector(self._rate).get_mutable_value()[:] = rate
-        discrete_state.get_mutable_vector(self._filt).get_mutable_value()[:] = filt.ravel()
-
-    def _calc_bundle(self, context, output):
-        corr = context.get_discrete_state(self._corr).get_value()
-        rate = context.get_discrete_state(self._rate).get_value()
         out = output.get_mutable_value()
         lay = self._layout
         for i, f in enumerate(FEET):
@@ -129,3 +130,4 @@ class FootDampingControl(LeafSystem):
             vel[2] += rate[4 + i]
             vel[3:] += R_ref @ np.array([rate[2 * i], rate[2 * i + 1], 0.0])
         out[lay["corrections"]] = corr
+        out[lay["filtered_wrenches"]] = filt.ravel()

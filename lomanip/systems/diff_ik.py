@@ -322,11 +322,13 @@ class DifferentialIK(LeafSystem):
         self._in["hand_wrenches"] = self.DeclareVectorInputPort("hand_wrenches", 18)
         nq, nv = plant.num_positions(), plant.num_velocities()
         self._nq, self._nv = nq, nv
-        # state: q, v, commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts, contact flags
+        # state: q, v, commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts, contact flags,
+        # the control robot's soles at the last solve and whether there was one (the anchor compares them with the
+        # measured soles), the feed-forward torques
         nj = len(robot.joint_names)
-        self._ff_start = nq + nv + 23  # the feed-forward torques (nj) close the state
+        self._ff_start = nq + nv + 30  # the feed-forward torques (nj) close the state
         x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(3), np.zeros(6), np.ones(2),
-                             np.zeros(nj)])
+                             np.zeros(6), np.zeros(1), np.zeros(nj)])
         self._x = self.DeclareDiscreteState(BasicVector(x0))
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         st = {self.discrete_state_ticket(self._x)}
@@ -341,36 +343,38 @@ class DifferentialIK(LeafSystem):
         self._foot = np.zeros((2, 6))
         self._foot_v = np.zeros((2, 6))
         self._hand = np.zeros((2, 6))
-        self._solved = False
 
     def _split(self, x):
         nq, nv = self._nq, self._nv
         return x[:nq], x[nq : nq + nv], x[nq + nv : nq + nv + 3], x[nq + nv + 3 : nq + nv + 6]
 
-    def _tail(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(anchor delta (3), per-sole shifts (2, 3), previous contact flags (2)) from the state."""
+    def _tail(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(anchor delta (3), per-sole shifts (2, 3), previous contact flags (2), the control robot's soles at the last
+        solve (2, 3), 1.0 once there was a solve) from the state."""
         o = self._nq + self._nv + 12
-        return x[o : o + 3], x[o + 3 : o + 9].reshape(2, 3), x[o + 9 : o + 11]
+        return (x[o : o + 3], x[o + 3 : o + 9].reshape(2, 3), x[o + 9 : o + 11], x[o + 11 : o + 17].reshape(2, 3),
+                x[o + 17])
 
-    def _anchor(self, context, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
-        """Low-passed xy offset of the measured stance soles from the control robot's."""
+    def _anchor(self, context, delta: np.ndarray, soles: np.ndarray, solved: float) -> np.ndarray:
+        """Low-passed xy offset of the measured stance soles from the control robot's (``soles``, as of the last
+        tick's solve: they do not move in stance)."""
         if self.cfg.anchor_period <= 0.0:
             return delta
         contact = self._in["contact_phase"].Eval(context) > 0.5
-        if not contact.any() or not self._solved:
+        if not contact.any() or solved < 0.5:
             return delta
         offset = np.zeros(3)
         for i, side in enumerate(FEET):
-            if contact[i]:  # the control robot's soles as of the last tick's solve (they do not move in stance)
-                offset[:2] += self._in[f"{side}_sole_measured"].Eval(context)[:2] - self.ik.sole_positions[i, :2]
+            if contact[i]:
+                offset[:2] += self._in[f"{side}_sole_measured"].Eval(context)[:2] - soles[i, :2]
         offset /= contact.sum()
         return delta + low_pass_gain(self._dt, self.cfg.anchor_period) * (offset - delta)
 
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._x).get_value()
         q, _, c_cmd, dc_cmd = self._split(x)
-        delta_prev, shifts_prev, contact_prev = self._tail(x)
-        delta = self._anchor(context, q, delta_prev)
+        delta_prev, shifts_prev, contact_prev, soles, solved = self._tail(x)
+        delta = self._anchor(context, delta_prev, soles, solved)
         u = lambda name: self._in[name].Eval(context)  # noqa: E731
         c_t, dc_t = u("com_target"), u("com_vel_target")
         if self.cfg.com_mode == "integrate":
@@ -394,7 +398,6 @@ class DifferentialIK(LeafSystem):
                          math.cos(self._foot[0, 5]) + math.cos(self._foot[1, 5]))
         targets = IkTargets(com, com_vel, self._foot, self._foot_v, self._hand, u("hands_active") > 0.5, yaw)
         q_new, v = self.ik.step(q, targets)
-        self._solved = True
         # the commanded CoM state for the next tick: integrate the ST's command acceleration
         acc = u("com_acc_command")
         dc_next = dc_cmd + self._dt * acc
@@ -410,6 +413,8 @@ class DifferentialIK(LeafSystem):
         out[o : o + 3] = delta
         out[o + 3 : o + 9] = shifts.ravel()
         out[o + 9 : o + 11] = contact
+        out[o + 11 : o + 17] = self.ik.sole_positions.ravel()  # of the configuration this solve started from
+        out[o + 17] = 1.0
         if self.cfg.torque_feedforward:
             out[self._ff_start :] = self._feedforward(context, contact)
 

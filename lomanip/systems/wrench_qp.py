@@ -1,7 +1,9 @@
 """WrenchDistributionQP: the net foot wrench of the stabilizer (28) distributed over the feet in contact (Fig. 3).
 
-Memoryless Drake block around ``lomanip.wrench_distribution.WrenchDistributor`` (OSQP, set up once); outputs are
-computed on demand from the current inputs and cached.
+Drake block without discrete state around ``lomanip.wrench_distribution.WrenchDistributor`` (OSQP, set up once);
+outputs are computed on demand from the current inputs and cached. The distributor keeps one thing between calls, a
+speed-up: the pressure-ratio cost is refreshed (and the closed form refactorised) only when the ratio moves by more
+than ``RATIO_STEP`` (0.05), so a solve depends slightly on the ratio it last refreshed at.
 
 Inputs: ``net_wrench`` 6 (moment about the world origin, force), ``left_foot_pose`` / ``right_foot_pose`` 6 (sole frames,
 x y z roll pitch yaw), ``contact_phase`` 2 (left, right: 1 if the foot may carry load).

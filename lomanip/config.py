@@ -230,7 +230,7 @@ class StConfig:
     k_i: float = 0.0
     k_d: float = 0.0
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = 222.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (test_zmp_lag.py)
+    zmp_lag_rho: float = 414.0  # identified on the simulated JVRC-1 by scripts/identify_zmp_lag.py (test_zmp_lag.py)
     integral_leak_period: float = 0.0  # 0: pure integral
     integral_limit: float = 0.05  # bound of |int xi_bar' dt| [m s]
     hand_wrench_filter_period: float = 0.05

@@ -4,6 +4,7 @@ the plan's contact phase passes through."""
 import numpy as np
 import pytest
 
+from lomanip.config import SimConfig
 from lomanip.systems.contact import TouchdownDetector
 
 
@@ -24,8 +25,10 @@ def test_planned_contact_passes_through_whatever_the_force():
 def test_a_loaded_foot_near_its_planned_touchdown_has_landed():
     # right foot swinging, 0.05 s before its planned touchdown, already carrying 80 N
     np.testing.assert_array_equal(phase([1, 0], [0.0, 0.05], [520.0, 80.0]), [1.0, 1.0])
-    # exactly at the window's edge and just above the force threshold
-    np.testing.assert_array_equal(phase([1, 0], [0.0, 0.1], [520.0, 50.5]), [1.0, 1.0])
+    # exactly at the window's edge and just above the force threshold (the defaults are the scenario's: SimConfig)
+    window, force = SimConfig().touchdown_window, SimConfig().touchdown_force
+    np.testing.assert_array_equal(phase([1, 0], [0.0, window], [520.0, force + 0.5]), [1.0, 1.0])
+    np.testing.assert_array_equal(phase([1, 0], [0.0, window], [520.0, force - 0.5]), [1.0, 0.0])
 
 
 def test_a_swinging_foot_is_not_landed_early_when_far_from_touchdown_or_unloaded():

@@ -14,9 +14,13 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
+from lomanip.config import SimConfig
+
 
 class TouchdownDetector(LeafSystem):
-    def __init__(self, window: float = 0.1, min_force: float = 50.0):
+    """Defaults: the scenario defaults ``sim.touchdown_window`` and ``sim.touchdown_force`` (lomanip.config.SimConfig)."""
+
+    def __init__(self, window: float = SimConfig.touchdown_window, min_force: float = SimConfig.touchdown_force):
         super().__init__()
         if window < 0.0 or min_force < 0.0:
             raise ValueError(f"TouchdownDetector: window and min_force must be >= 0, got {window}, {min_force}")

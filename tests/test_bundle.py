@@ -89,3 +89,17 @@ def test_two_taps_on_one_builder_share_the_demultiplexer():
     ctx = diagram.CreateDefaultContext()
     ctx.SetTime(2.0)
     np.testing.assert_array_equal(diagram.get_output_port(0).Eval(ctx), [4.0])
+
+
+def test_a_second_simulation_of_the_same_diagram_starts_a_new_log():
+    b = DiagramBuilder()
+    const = b.AddSystem(ConstantVectorSource([1.0]))
+    logger = b.AddNamedSystem("logger", TickLogger({"one": 1}, 0.01, capacity=4))
+    b.Connect(const.get_output_port(), logger.get_input_port())
+    diagram = b.Build()
+    Simulator(diagram).AdvanceTo(0.095)
+    assert logger.data()[0].size == 10
+    Simulator(diagram).AdvanceTo(0.045)  # a fresh context: its tick counter starts at 0 again
+    t, ch = logger.data()
+    np.testing.assert_allclose(t, 0.01 * np.arange(5), atol=1e-12)
+    assert ch["one"].shape == (5, 1)

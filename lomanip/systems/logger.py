@@ -7,6 +7,10 @@ instead: it sees exactly what the controllers see, and every value it reads is a
 
 The signals arrive concatenated on one input port ``signals`` (the builder puts a C++ ``Multiplexer`` in front), so a
 tick costs one input evaluation and one row copy; ``data()`` splits the rows into the named channels.
+
+The row index is the context's tick counter (discrete state), so a simulation from a fresh context (a new
+``Simulator`` on the same diagram) starts a new log instead of appending to the previous run's rows; ``data()``
+returns the rows of the most recent simulation.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ class TickLogger(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._record)
 
     def _record(self, context, discrete_state):
-        k = self._count
+        k = int(context.get_discrete_state(self._tick).GetAtIndex(0))
         if k == self._time.size:
             self._time = np.resize(self._time, 2 * k)
             grown = np.empty((2 * k, self._rows.shape[1]))

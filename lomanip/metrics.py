@@ -163,6 +163,34 @@ def disturbance_window_metrics(log: Log, start: float, end: float, period: float
     return out
 
 
+def force_error_response(log: Log, start: float, end: float, axis: int = 0) -> dict:
+    """How the loop answers a sustained force error over [start, end): window means (one axis) of gamma_bar, the DCM
+    error the ST feeds back (xi_bar', 19b) and the command and measured ZMP against the PG's.
+
+    ``zmp_overshoot`` = mean(z^a - z^d) / mean(z^c - z^d): 1 where the foot ZMP follows its command as the ST's model
+    (15) assumes, > 1 where the robot's own stiffness balances part of the force error. ``dcm_per_gamma`` =
+    mean(xi_bar') / mean(gamma_bar); with the ZMP model (15) and no compensation the steady state of (14), (26) is
+    1 / (kappa k_tilde_p - 1) (4 at the paper's k_tilde_p = 1.25, kappa = 1)."""
+    m = window_mask(log, start, end)
+    if not m.any():
+        return {}
+    mean = lambda name, ref=None: float(np.mean(log[name][m, axis] - (0.0 if ref is None else log[ref][m, axis])))  # noqa: E731
+    gamma, dcm = mean("st.gamma_error"), mean("st.dcm_error")
+    zc, za = mean("st.zmp_command", "pg.zmp"), mean("est.zmp", "pg.zmp")
+    return {
+        "start": start,
+        "end": end,
+        "gamma_bar": gamma,
+        "gamma_bar_low": mean("st.gamma_error_low"),
+        "dcm_error_st": dcm,
+        "dcm_error_pg": mean("est.dcm", "pg.dcm"),
+        "zmp_command_error": zc,
+        "zmp_error": za,
+        "zmp_overshoot": za / zc if zc != 0.0 else float("nan"),
+        "dcm_per_gamma": dcm / gamma if gamma != 0.0 else float("nan"),
+    }
+
+
 def analysis_metrics(log: Log, analysis) -> dict:
     """The windows of a scenario's ``analysis`` section (lomanip.config.AnalysisConfig); the first force phase's
     numbers are also given at the top level."""

@@ -3,6 +3,8 @@ hand wrenches, and both."""
 
 import pytest
 
+from lomanip.config import StConfig
+from lomanip.metrics import force_error_response
 from scenario_runs import run
 
 pytestmark = pytest.mark.slow
@@ -15,8 +17,13 @@ VARIANTS = {
 
 
 @pytest.fixture(scope="module")
-def runs():
-    return {name: run("cart_pushing", *sets)[1] for name, sets in VARIANTS.items()}
+def results():
+    return {name: run("cart_pushing", *sets) for name, sets in VARIANTS.items()}
+
+
+@pytest.fixture(scope="module")
+def runs(results):
+    return {name: r[1] for name, r in results.items()}
 
 
 def test_the_full_method_and_every_ablation_push_the_cart(runs):
@@ -60,3 +67,28 @@ def test_without_compensation_falls_or_doubles_the_dcm_error(runs):
 def test_with_both_off_falls_or_triples_the_dcm_error(runs):
     both, full = runs["both_off"], runs["full"]
     assert both["fell"] or both["dcm_error_rms"] >= 3.0 * full["dcm_error_rms"]
+
+
+# 4.5-10 s: the cart's front pads are on region b (0.25), its rear ones on a (0.10): a sustained ~10 N force error
+STRADDLE = (4.5, 10.0)
+
+
+def test_the_uncompensated_robot_balances_part_of_the_force_error_itself(results):
+    """Why the two ratios above are missed, measured. The ST's model of the robot (15) has the foot ZMP follow its
+    command; without compensation the loop (14), (26) then settles at xi_bar = gamma_bar / (kappa k_p - 1), 4 gamma_bar
+    at the paper's k_p = 1.25 (tests/test_stabilizer.py checks this on LipmZmpLagPlant). The position-controlled
+    humanoid instead puts its measured ZMP 1.43x as far as the command (its stiffness balances part of the force error
+    before the per-stance ankle damping brings the CoP back), so its DCM error is 1.3 gamma_bar. The full method's DCM
+    stands off the PG's by the CoM strategy's gamma_bar_L (19a), as designed. Had the robot followed (15), the
+    uncompensated DCM error would be 2.7x the full method's here: the issue's >= 2x presumes the ST's model."""
+    full = force_error_response(results["full"][0], *STRADDLE)
+    off = force_error_response(results["no_compensation"][0], *STRADDLE)
+    assert full["gamma_bar"] < -0.005 and off["gamma_bar"] < -0.005  # pushed back: more resistance than planned
+    model = 1.0 / (StConfig().k_p - 1.0)  # kappa = 1 here: no vertical hand forces planned
+    assert off["zmp_overshoot"] >= 1.2, off  # measured 1.43
+    assert off["dcm_per_gamma"] <= 0.5 * model, off  # measured 1.32, against 4
+    assert off["dcm_per_gamma"] >= 1.0, off  # the DCM error grows with the force error, the way (14) says
+    # the full method: its ST target absorbs the error (xi_bar' ~ 0) and its DCM is off the PG's by -gamma_bar_L
+    assert abs(full["dcm_error_st"]) <= 0.15 * abs(full["gamma_bar"]), full
+    assert full["dcm_error_pg"] == pytest.approx(-full["gamma_bar_low"], rel=0.15), full  # measured 0.0137 / 0.0150
+    assert model * abs(off["gamma_bar"]) >= 2.0 * abs(full["dcm_error_pg"])  # 3.7 cm against 1.37 cm

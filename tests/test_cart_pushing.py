@@ -1,16 +1,39 @@
 """Cart pushing (issue 6 acceptance): the three scenarios and the unexpected-friction variant in closed loop."""
 
+import json
+
 import pytest
 
+from lomanip.cli import main
+from lomanip.logs import Log
 from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 SCENARIOS = ("cart_pushing", "cart_pushing_turn", "cart_pushing_high_friction", "cart_pushing_friction_change")
+MAIN_JOB_FILES = ("log.npz", "config.yaml", "metrics.json", "overview.png", "cart.png")
 
 
 @pytest.fixture(scope="module")
-def runs():
-    return {name: run(name) for name in SCENARIOS}
+def main_job(tmp_path_factory):
+    """The README's main job, as a new user runs it: ``lomanip run cart_pushing`` (here into a temporary directory)."""
+    out = tmp_path_factory.mktemp("cart_pushing")
+    assert main(["run", "cart_pushing", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs(main_job):
+    out = {name: run(name) for name in SCENARIOS if name != "cart_pushing"}
+    out["cart_pushing"] = (Log.load(main_job), json.loads((main_job / "metrics.json").read_text()))
+    return out
+
+
+def test_the_main_job_writes_its_log_config_metrics_and_figures(main_job):
+    for name in MAIN_JOB_FILES:
+        assert (main_job / name).stat().st_size > 1000, name
+    log = Log.load(main_job)
+    assert log.time[-1] == pytest.approx(23.0, abs=0.01)  # the whole scenario, no fall
+    assert "cart.pose" in log and "est.hand_wrenches" in log
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

@@ -174,7 +174,11 @@ def force_error_response(log: Log, start: float, end: float, axis: int = 0) -> d
     m = window_mask(log, start, end)
     if not m.any():
         return {}
-    mean = lambda name, ref=None: float(np.mean(log[name][m, axis] - (0.0 if ref is None else log[ref][m, axis])))  # noqa: E731
+
+    def mean(name: str, ref: str | None = None) -> float:
+        x = log[name][m, axis]
+        return float(np.mean(x if ref is None else x - log[ref][m, axis]))
+
     gamma, dcm = mean("st.gamma_error"), mean("st.dcm_error")
     zc, za = mean("st.zmp_command", "pg.zmp"), mean("est.zmp", "pg.zmp")
     return {

@@ -27,8 +27,10 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
     import lomanip.diagram
 
     a, b = tmp_path / "a", tmp_path / "b"
-    assert main(["run", "test_case_3", "--out", str(a), "--duration", "2.5", "--quiet"]) == 0
-    assert main(["run", "test_case_3", "--out", str(b), "--duration", "2.5", "--quiet", "--no-plot",
+    # the PG told nothing of the 50 N ramp: all of it is force error (a planned load the hands follow is none)
+    blind = ["--set", "pg.hand_wrenches=ignore"]
+    assert main(["run", "test_case_3", "--out", str(a), "--duration", "2.5", "--quiet", *blind]) == 0
+    assert main(["run", "test_case_3", "--out", str(b), "--duration", "2.5", "--quiet", "--no-plot", *blind,
                  "--set", "st.force_error_compensation=false"]) == 0
     for d in (a, b):
         assert (d / "metrics.json").stat().st_size > 100 and (d / "config.yaml").exists()
@@ -40,7 +42,7 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
     np.testing.assert_allclose(log_b["st.com_target"][:, :2], log_b["pg.com"][:, :2], atol=1e-12)
     np.testing.assert_allclose(log_a["st.com_target"][:, :2], log_a["pg.com"][:, :2] - log_a["st.gamma_error_low"],
                                atol=1e-12)
-    assert np.abs(log_a["st.gamma_error_low"]).max() > 1e-4  # the hand load's ramp did give a gamma error
+    assert np.abs(log_a["st.gamma_error_low"]).max() > 1e-4  # the unplanned ramp did give a gamma error
     assert (a / "overview.png").exists() and not (b / "overview.png").exists()  # run plots unless --no-plot
     (a / "overview.png").unlink()
 

@@ -257,6 +257,51 @@ def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
         np.array(values["com"]), z_c, *zmp_scale_offset_arrays(M, p, f, np.zeros((2, 3)), 0.0), W) + [0, 0, GRAVITY]))
 
 
+def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
+    """The measured wrenches are low-passed (0.05 s) before gamma^a is formed; the PG's gamma^d, kappa^d go through
+    the same filter, so hands that follow a planned ramp exactly give gamma_bar = 0 (gamma^d raw would read an error
+    of about -T dgamma^d/dt: 5 mm here, the size of the phantom the audit measured on plan_demo)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    dt = 0.002
+    p = np.array([[0.3, 0.25, 0.9], [0.3, -0.25, 0.9]])
+    z_d = np.array([0.04, 0.01])
+    times = np.array([0.0, 0.5, 1.5, 3.0])  # no load, a 1 s ramp to -30 N x and +40 N z per hand, hold
+    scale = np.array([0.0, 0.0, 1.0, 1.0])
+    f_full = np.array([[-30.0, 0, 40], [-30.0, 0, 40]])
+    wrench = np.stack([pack_hand_wrenches(p, np.zeros((2, 3)), a * f_full) for a in scale], axis=1)
+    kg = [zmp_scale_offset_arrays(M, p, a * f_full, np.zeros((2, 3)), 0.0) for a in scale]  # linear in the force
+    desired = np.array([[g[0], g[1], k] for k, g in kg]).T
+    b = DiagramBuilder()
+    st_sys = b.AddSystem(DcmStabilizer(StConfig(), dt, M, W))
+    hw = b.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, wrench)))
+    des = b.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, desired)))
+    split = b.AddSystem(Demultiplexer([2, 1]))
+    b.Connect(hw.get_output_port(), st_sys.GetInputPort("hand_wrenches"))
+    b.Connect(des.get_output_port(), split.get_input_port(0))
+    b.Connect(split.get_output_port(0), st_sys.GetInputPort("gamma_desired"))
+    b.Connect(split.get_output_port(1), st_sys.GetInputPort("kappa_desired"))
+    fixed = {"com_desired": [0.05, 0, H], "com_vel_desired": [0, 0, 0], "com_acc_desired": [0, 0, 0], "com": [0.05, 0, H],
+             "com_vel": [0, 0, 0], "zmp": z_d, "zmp_desired": z_d, "zmp_command_offset": [0, 0]}
+    for name, value in fixed.items():
+        b.Connect(b.AddSystem(ConstantVectorSource(np.asarray(value, float))).get_output_port(),
+                  st_sys.GetInputPort(name))
+    err_log = LogVectorOutput(st_sys.GetOutputPort("gamma_error"), b, dt)
+    gam_log = LogVectorOutput(st_sys.GetOutputPort("gamma_measured"), b, dt)
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(2.5)
+    ctx = sim.get_context()
+    err = err_log.FindLog(ctx).data()
+    gamma = gam_log.FindLog(ctx).data()
+    # the load is real: gamma^a moves by 2 x 0.9 x 30 / (M g) = 8.8 cm over the ramp, about 8.8 cm/s
+    assert abs(gamma[0, -1] - kg[-1][1][0]) < 1e-9 and abs(kg[-1][1][0]) > 0.08
+    assert np.abs(err).max() < 1e-6, np.abs(err).max()  # (with gamma^d unfiltered: 5.9 mm)
+
+
 # ------------------------------------------------------------------------------------------ subsystems alone
 def test_force_error_filter_step_response_and_clamp():
     from lomanip.systems.stabilizer import ForceErrorFilter
@@ -301,7 +346,7 @@ def test_dcm_feedback_law_for_known_inputs():
     values = {"com_desired": [0.02, 0.01, H], "com_vel_desired": [0.1, 0.0, 0.0], "com_acc_desired": [0.3, 0.2, 0.0],
               "zmp_desired": [0.01, 0.0], "kappa_desired": [kappa], "gamma_desired": [0.03, 0.0],
               "com": [0.025, 0.012, H], "com_vel": [0.12, -0.01, 0.0], "zmp": [0.015, 0.002],
-              "gamma_measured": [0.05, 0.01], "gamma_error_low": [0.015, 0.004], "gamma_error_high": [0.005, 0.006],
+              "gamma_error": [0.02, 0.01], "gamma_error_low": [0.015, 0.004], "gamma_error_high": [0.005, 0.006],
               "gamma_error_high_rate": [0.02, -0.01], "zmp_command_offset": [0.0, 0.0]}
     # a consistent PG state: ddc^d = omega^2 (c^d - kappa z^d + gamma^d), eq. (4)
     values["com_acc_desired"] = [*(W**2 * (np.array([0.02, 0.01]) - kappa * np.array([0.01, 0.0]) + [0.03, 0.0])), 0]
@@ -318,7 +363,8 @@ def test_dcm_feedback_law_for_known_inputs():
         xi_d = v["com_desired"][:2] + v["com_vel_desired"][:2] / W
         xi_a = v["com"][:2] + v["com_vel"][:2] / W
         err = xi_a - (xi_d - low)  # (19b)
-        rate = W * ((xi_a - xi_d) - kappa * (v["zmp"] - v["zmp_desired"]) + (v["gamma_measured"] - v["gamma_desired"]))
+        # (14) with the measured ZMP and the ForceErrorFilter's gamma_bar (not gamma^a - gamma^d: origin-free)
+        rate = W * ((xi_a - xi_d) - kappa * (v["zmp"] - v["zmp_desired"]) + v["gamma_error"])
         z_c = (v["zmp_desired"] + (1.5 * err + 0.3 * np.array([0.004, -0.002]) + 0.1 * rate) / kappa
                + high / kappa + rate_h / (kappa * RHO))  # (26)
         np.testing.assert_allclose(sys.GetOutputPort("dcm_error").Eval(ctx), err, rtol=1e-12)
@@ -348,7 +394,7 @@ def test_dcm_error_integral_leaks_towards_zero():
     sys = DcmFeedback(st, 0.002, W)
     ctx = sys.CreateDefaultContext()
     zeros = {"com_vel_desired": 3, "com_acc_desired": 3, "zmp_desired": 2, "gamma_desired": 2, "com_vel": 3, "zmp": 2,
-             "gamma_measured": 2, "gamma_error_low": 2, "gamma_error_high": 2, "gamma_error_high_rate": 2,
+             "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2, "gamma_error_high_rate": 2,
              "zmp_command_offset": 2}
     for name, n in zeros.items():
         sys.GetInputPort(name).FixValue(ctx, np.zeros(n))

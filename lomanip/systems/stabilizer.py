@@ -3,8 +3,12 @@
 Subsystems, all discrete at the controller period dt:
 
 - ``hand_filter`` (DiscreteLowPass, T = 0.05 s): pre-filter of the measured hand wrenches;
-- ``force_error`` (ForceErrorFilter): gamma^a from the filtered hand wrenches (3e)-(3f), gamma_bar^a = gamma^a - gamma^d,
-  split (17) into gamma_bar_L (low-pass, T = 1.0 s) and gamma_bar_H = gamma_bar - gamma_bar_L, each clamped;
+- ``desired_filter`` (DiscreteLowPass, the same T): the same filter on the PG's gamma^d, kappa^d, so that the force
+  error compares like with like (mc_rtc filters the error itself): with the measured side alone filtered, a planned
+  wrench ramp that the hands follow exactly would read as an error of about -T dgamma^d/dt;
+- ``force_error`` (ForceErrorFilter): gamma^a from the filtered hand wrenches (3e)-(3f), gamma_bar^a = gamma^a - gamma^d
+  (both filtered), split (17) into gamma_bar_L (low-pass, T = 1.0 s) and gamma_bar_H = gamma_bar - gamma_bar_L, each
+  clamped;
 - ``gamma_high_rate`` (Drake DiscreteDerivative): d/dt gamma_bar_H;
 - ``dcm_feedback`` (DcmFeedback): CoM strategy (18)-(19), command ZMP (26) with the gains (25), integral with
   anti-windup, ddc^c by (27);
@@ -24,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import DiscreteDerivative
+from pydrake.systems.primitives import Demultiplexer, DiscreteDerivative, Multiplexer
 
 from lomanip import dcm_control as dc
 from lomanip.config import StConfig, validate_st
@@ -97,7 +101,7 @@ class DcmFeedback(LeafSystem):
         "com": 3,
         "com_vel": 3,
         "zmp": 2,
-        "gamma_measured": 2,
+        "gamma_error": 2,
         "gamma_error_low": 2,
         "gamma_error_high": 2,
         "gamma_error_high_rate": 2,
@@ -154,7 +158,7 @@ class DcmFeedback(LeafSystem):
         dcm_target = dcm_d - g_low  # (19a)
         dcm_error = dcm_a - dcm_target  # (19b)
         # d/dt xi_bar' ~ d/dt xi_bar (dgamma_bar_L ~ 0, as (19)) from (14) with the measured ZMP
-        rate = dc.dcm_error_rate(dcm_a - dcm_d, u("zmp") - u("zmp_desired"), u("gamma_measured") - gamma_d, kappa, w)
+        rate = dc.dcm_error_rate(dcm_a - dcm_d, u("zmp") - u("zmp_desired"), u("gamma_error"), kappa, w)
         integral = context.get_discrete_state(self._integral).get_value()
         gains = dc.feedback_gains(st.k_p, st.k_i, st.k_d, kappa, st.scale_gains_by_kappa)  # (25)
         z_c = dc.zmp_command(
@@ -216,7 +220,7 @@ class DcmStabilizer(Diagram):
         b.Connect(hand.get_output_port(0), force.GetInputPort("hand_wrenches"))
         b.Connect(hand.get_output_port(0), net.GetInputPort("hand_wrenches"))
         b.Connect(tap(force, "gamma_error_high"), rate.get_input_port())
-        for name in ("gamma_measured", "gamma_error_low", "gamma_error_high"):
+        for name in ("gamma_error", "gamma_error_low", "gamma_error_high"):
             b.Connect(tap(force, name), fb.GetInputPort(name))
         b.Connect(rate.get_output_port(), fb.GetInputPort("gamma_error_high_rate"))
         b.Connect(tap(fb, "zmp_command"), net.GetInputPort("zmp_command"))
@@ -228,8 +232,17 @@ class DcmStabilizer(Diagram):
                      "com_vel"):
             b.ExportInput(fb.GetInputPort(name), name)
         b.ExportInput(fb.GetInputPort("gamma_desired"), "gamma_desired")
-        b.ConnectInput("gamma_desired", force.GetInputPort("gamma_desired"))
-        b.ConnectInput("kappa_desired", force.GetInputPort("kappa_desired"))
+        # the PG's (gamma^d, kappa^d) through the measured wrenches' filter, from the same "no hand wrench" start
+        desired = b.AddNamedSystem("desired_filter", DiscreteLowPass(3, dt, st.hand_wrench_filter_period,
+                                                                     initial=[0.0, 0.0, 1.0]))
+        mux = b.AddNamedSystem("desired_mux", Multiplexer([2, 1]))
+        demux = b.AddNamedSystem("desired_demux", Demultiplexer([2, 1]))
+        b.ConnectInput("gamma_desired", mux.get_input_port(0))
+        b.ConnectInput("kappa_desired", mux.get_input_port(1))
+        b.Connect(mux.get_output_port(0), desired.get_input_port(0))
+        b.Connect(desired.get_output_port(0), demux.get_input_port(0))
+        b.Connect(demux.get_output_port(0), force.GetInputPort("gamma_desired"))
+        b.Connect(demux.get_output_port(1), force.GetInputPort("kappa_desired"))
         b.ConnectInput("zmp_desired", force.GetInputPort("zmp_desired"))
         b.ExportInput(fb.GetInputPort("zmp_command_offset"), "zmp_command_offset")
         b.ExportInput(fb.GetInputPort("com"), "com")

@@ -80,7 +80,7 @@ def test_the_uncompensated_robot_balances_part_of_the_force_error_itself(results
     humanoid instead puts its measured ZMP 1.43x as far as the command (its stiffness balances part of the force error
     before the per-stance ankle damping brings the CoP back), so its DCM error is 1.3 gamma_bar. The full method's DCM
     stands off the PG's by the CoM strategy's gamma_bar_L (19a), as designed. Had the robot followed (15), the
-    uncompensated DCM error would be 2.7x the full method's here: the issue's >= 2x presumes the ST's model."""
+    uncompensated DCM error would be 2.6x the full method's here: the issue's >= 2x presumes the ST's model."""
     full = force_error_response(results["full"][0], *STRADDLE)
     off = force_error_response(results["no_compensation"][0], *STRADDLE)
     assert full["gamma_bar"] < -0.005 and off["gamma_bar"] < -0.005  # pushed back: more resistance than planned
@@ -90,5 +90,5 @@ def test_the_uncompensated_robot_balances_part_of_the_force_error_itself(results
     assert off["dcm_per_gamma"] >= 1.0, off  # the DCM error grows with the force error, the way (14) says
     # the full method: its ST target absorbs the error (xi_bar' ~ 0) and its DCM is off the PG's by -gamma_bar_L
     assert abs(full["dcm_error_st"]) <= 0.15 * abs(full["gamma_bar"]), full
-    assert full["dcm_error_pg"] == pytest.approx(-full["gamma_bar_low"], rel=0.15), full  # measured 0.0137 / 0.0150
-    assert model * abs(off["gamma_bar"]) >= 2.0 * abs(full["dcm_error_pg"])  # 3.7 cm against 1.37 cm
+    assert full["dcm_error_pg"] == pytest.approx(-full["gamma_bar_low"], rel=0.15), full  # measured 0.0139 / 0.0151
+    assert model * abs(off["gamma_bar"]) >= 2.0 * abs(full["dcm_error_pg"])  # 3.7 cm against 1.39 cm

@@ -62,8 +62,8 @@ def test_without_compensation_falls_or_doubles_the_dcm_error(runs):
     assert off["fell"] or off["dcm_error_rms"] >= 2.0 * full["dcm_error_rms"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms both-off / full = 1.48 (against the balancing "
-                                       "DCM 6.39): see the issue note")
+@pytest.mark.xfail(strict=True, reason="measured dcm_error_rms both-off / full = 1.47 (against the balancing "
+                                       "DCM 6.41): see the issue note")
 def test_with_both_off_falls_or_triples_the_dcm_error(runs):
     both, full = runs["both_off"], runs["full"]
     assert both["fell"] or both["dcm_error_rms"] >= 3.0 * full["dcm_error_rms"]

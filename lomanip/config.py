@@ -248,6 +248,9 @@ class WrenchQpConfig:
     weight_ankle: float = 100.0
     weight_pressure: float = 1.0
     weight_net_moment: float = 1e4
+    # where the ankle-torque cost and the pressure ratio are taken: 'sole' (the sole centres) or 'ankle' (each ankle's
+    # projection on its sole, as mc_rtc; JVRC-1's is 3.1 cm behind the sole centre)
+    cost_point: str = "sole"
 
 
 @dataclass
@@ -587,6 +590,7 @@ def validate_qp(q: WrenchQpConfig, prefix: str = "qp") -> None:
     for name in ("weight_ankle", "weight_net_moment"):
         _require(getattr(q, name) > 0.0, f"{prefix}.{name}", "must be > 0", getattr(q, name))
     _require(q.weight_pressure >= 0.0, f"{prefix}.weight_pressure", "must be >= 0", q.weight_pressure)
+    _require(q.cost_point in ("sole", "ankle"), f"{prefix}.cost_point", "must be 'sole' or 'ankle'", q.cost_point)
 
 
 def validate_damping(d: FootDampingConfig, prefix: str = "damping") -> None:

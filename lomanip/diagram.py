@@ -339,7 +339,8 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
     from pydrake.systems.primitives import ConstantVectorSource
 
     from lomanip.dynamics import omega as lipm_omega
-    from lomanip.robot import FEET, HANDS, add_floor, add_jvrc, control_robot, load_robot_model, nominal_configuration
+    from lomanip.robot import (FEET, HANDS, add_floor, add_jvrc, ankles_in_soles, control_robot, load_robot_model,
+                               nominal_configuration)
     from lomanip.systems.contact import TouchdownDetector
     from lomanip.systems.diff_ik import DifferentialIK
     from lomanip.systems.estimator import StateEstimator
@@ -422,7 +423,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
         builder.Connect(tap(S["ref"], name), S["contact"].GetInputPort(name))
     builder.Connect(tap(S["est"], "foot_forces"), S["contact"].GetInputPort("foot_forces"))
     contact_port = tap(S["contact"], "contact_phase")
-    S["qp"] = builder.AddNamedSystem("wrench_qp", WrenchDistributionQP(cfg.qp, cfg.robot))
+    S["qp"] = builder.AddNamedSystem("wrench_qp", WrenchDistributionQP(cfg.qp, cfg.robot, ankles_in_soles(model)))
     builder.Connect(tap(S["st"], "net_wrench"), S["qp"].GetInputPort("net_wrench"))
     builder.Connect(contact_port, S["qp"].GetInputPort("contact_phase"))
     S["damping"] = builder.AddNamedSystem("foot_damping", FootDampingControl(cfg.damping, dt))

@@ -91,6 +91,13 @@ def urdf_effort_limits(urdf: str | None = None) -> dict:
     return out
 
 
+def ankles_in_soles(model: RobotModel) -> np.ndarray:
+    """(2, 3) each ankle's position in its sole frame (left, right). The soles sit on the ankle F/T sensor links at
+    ``sole_offset`` without rotation, and JVRC-1's sensor joints have their origin on the ankle pitch links, at the
+    ankle: the ankle is at -sole_offset."""
+    return np.array([-np.asarray(model.feet[side].sole_offset, float) for side in FEET])
+
+
 def effort_limit(model: RobotModel, joint: str) -> float:
     """The actuator effort limit of ``joint``: the overlay's entry, else its "default", else the URDF's, else inf."""
     if joint in model.effort_limits:

@@ -96,6 +96,7 @@ class WrenchDistributor:
         sole_half_length: float = 0.10,
         sole_half_width: float = 0.04,
         always_osqp: bool = False,
+        ankle_offsets=None,
     ):
         self.params = p = params if params is not None else WrenchQpConfig()
         validate_qp(p)
@@ -104,7 +105,20 @@ class WrenchDistributor:
         self.always_osqp = always_osqp
         self._C = contact_wrench_cone(sole_half_length, sole_half_width, p.friction)
         nc = self._nc = self._C.shape[0]
-        self._P_ankle = np.diag(np.tile(p.weight_ankle * ANKLE_ROW_WEIGHTS, 2))
+        # ``ankle_offsets`` (2, 3): each ankle's position in its sole frame (z is dropped: its projection on the sole).
+        # With ``cost_point: ankle`` the ankle-torque cost weighs the torque about it, tau_a = tau - d x f, and the
+        # pressure ratio is taken between the ankles (mc_rtc); otherwise both use the sole centres (d = 0).
+        d = np.zeros((2, 3))
+        if p.cost_point == "ankle":
+            if ankle_offsets is None:
+                raise ValueError("qp.cost_point 'ankle' needs the ankles' offsets in the sole frames (ankle_offsets)")
+            d[:, :2] = np.asarray(ankle_offsets, dtype=float).reshape(2, 3)[:, :2]
+        self._ankle_offsets = d
+        self._P_ankle = np.zeros((12, 12))
+        for i in range(2):
+            T = np.eye(6)
+            T[:3, 3:] = -skew(d[i])  # sole-frame wrench [tau about the sole centre, f] -> [tau about the ankle, f]
+            self._P_ankle[6 * i : 6 * i + 6, 6 * i : 6 * i + 6] = T.T @ np.diag(p.weight_ankle * ANKLE_ROW_WEIGHTS) @ T
         self._reg = 1e-9 * np.eye(12)
         cones = np.zeros((2 * nc, 12))
         cones[:nc, :6] = self._C
@@ -114,6 +128,7 @@ class WrenchDistributor:
         self._m_sat = 3 + 2 * nc + 12
         pmask = np.triu(np.eye(12, dtype=bool))
         pmask[5, 11] = True  # the pressure ratio couples f_Lz and f_Rz
+        pmask |= np.triu(self._P_ankle != 0.0)  # the ankle point couples a foot's torques and forces
         self._p_exact = _Csc(pmask)
         self._p_sat = _Csc(np.triu(np.ones((12, 12), dtype=bool)))
         amask = np.zeros((self._m_exact, 12), dtype=bool)
@@ -206,6 +221,7 @@ class WrenchDistributor:
         self._rot = rot
         self._free = np.array([j for i in range(2) if contact[i] for j in range(6 * i, 6 * i + 6)])
         self._positions = positions.copy()
+        self._ratio_points = np.array([(positions[i] + self._R[i] @ self._ankle_offsets[i])[:2] for i in range(2)])
         self._geometry = (self._support_key(poses, contact), contact)
         self._pose_key = poses.tobytes()
         self._ratio = None
@@ -364,6 +380,6 @@ class WrenchDistributor:
         if f[2] <= 1e-6:
             return 0.5
         z = wrench_zmp(n_o, f)
-        a, b = self._positions[0, :2], self._positions[1, :2]
+        a, b = self._ratio_points[0], self._ratio_points[1]
         d = b - a
         return float(min(max(((z[0] - a[0]) * d[0] + (z[1] - a[1]) * d[1]) / (d[0] * d[0] + d[1] * d[1]), 0.0), 1.0))

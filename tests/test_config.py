@@ -27,6 +27,7 @@ def test_shipped_scenarios_load(path):
             "plan: {right_hand: {reference: {levels: [{time: 2, ramp: 1}, {time: 2.5}]}}}",
             r"plan\.right_hand\.reference\.levels\[1\]\.time",
         ),
+        ("qp: {cost_point: toe}", r"qp\.cost_point: must be 'sole' or 'ankle'"),
         ("pg: {horizon: 2.0, bogus: 1}", r"bogus"),
         ("pg: {horizon: fast}", r"could not convert"),
     ],

@@ -218,3 +218,27 @@ def test_a_moving_swing_foot_refactorises_nothing_but_osqp_sees_the_current_feet
     np.testing.assert_array_equal(builds[-1], poses)
     fresh = WrenchDistributor(WrenchQpConfig(friction=MU), X, Y).solve(outside, poses, (True, False))
     np.testing.assert_allclose(sol.world, fresh.world, atol=1e-6)
+
+
+def test_cost_point_ankle_weighs_torques_about_the_ankles_and_splits_the_load_between_them():
+    """Feet staggered 0.2 m in x, the ZMP at their midpoint. About the sole centres (default) the split is even and
+    the CoPs sit on the centres; with ``cost_point: ankle`` (JVRC-1's ankles 3.1 cm behind the sole centres, as
+    mc_rtc) the pressure ratio is the ZMP's place between the ankles and the CoPs move towards them."""
+    poses = np.array([[0.1, 0.1, 0, 0, 0, 0], [-0.1, -0.1, 0, 0, 0, 0]], float)
+    w = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 600.0])  # 600 N, ZMP at the origin
+    ankles = np.array([[-0.031, 0.0, 0.1077], [-0.031, 0.0, 0.1077]])
+    sole = WrenchDistributor(WrenchQpConfig(friction=MU), X, Y, ankle_offsets=ankles).solve(w, poses, (1, 1))
+    np.testing.assert_allclose(sole.local[:, 5], [300.0, 300.0], atol=0.5)
+    np.testing.assert_allclose(sole.cop, 0.0, atol=1e-4)
+    ankle = WrenchDistributor(WrenchQpConfig(friction=MU, cost_point="ankle"), X, Y, ankle_offsets=ankles)
+    sol = ankle.solve(w, poses, (1, 1))
+    a_l, a_r = np.array([0.1 - 0.031, 0.1]), np.array([-0.1 - 0.031, -0.1])  # the ankles in world
+    r = -a_l @ (a_r - a_l) / ((a_r - a_l) @ (a_r - a_l))  # the ZMP's place from the left ankle to the right one
+    np.testing.assert_allclose(sol.local[:, 5], [600.0 * (1 - r), 600.0 * r], atol=2.0)  # 346.5 / 253.5 N
+    assert np.abs(net_of(sol, poses) - w).max() <= 1e-6 * 600.0
+    assert sol.cop[0, 0] < -0.005 and sol.cop[1, 0] < -0.005, sol.cop  # both behind their sole centres
+    # what the cost weighs: the pitch torques about the ankles, lower than the default's
+    about_ankle = lambda s: s.local[:, 1] - 0.031 * s.local[:, 5]  # noqa: E731  tau_y - (d x f)_y, d = (-0.031, 0, 0)
+    assert np.sum(about_ankle(sol) ** 2) < 0.5 * np.sum(about_ankle(sole) ** 2)
+    with pytest.raises(ValueError, match="ankle_offsets"):
+        WrenchDistributor(WrenchQpConfig(cost_point="ankle"), X, Y)

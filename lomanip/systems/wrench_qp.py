@@ -35,10 +35,12 @@ _SIZES = {
 
 
 class WrenchDistributionQP(LeafSystem):
-    def __init__(self, qp: WrenchQpConfig | None = None, robot: RobotConfig | None = None):
+    def __init__(self, qp: WrenchQpConfig | None = None, robot: RobotConfig | None = None, ankle_offsets=None):
+        """``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
         super().__init__()
         robot = robot or RobotConfig()
-        self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width)
+        self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width,
+                                             ankle_offsets=ankle_offsets)
         self._net = self.DeclareVectorInputPort("net_wrench", 6)
         self._poses = [self.DeclareVectorInputPort(f"{f}_foot_pose", 6) for f in FEET]
         self._contact = self.DeclareVectorInputPort("contact_phase", 2)

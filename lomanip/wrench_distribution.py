@@ -220,7 +220,6 @@ class WrenchDistributor:
             rot[6 * i + 3 : 6 * i + 6, 6 * i + 3 : 6 * i + 6] = self._R[i]
         self._rot = rot
         self._free = np.array([j for i in range(2) if contact[i] for j in range(6 * i, 6 * i + 6)])
-        self._positions = positions.copy()
         self._ratio_points = np.array([(positions[i] + self._R[i] @ self._ankle_offsets[i])[:2] for i in range(2)])
         self._geometry = (self._support_key(poses, contact), contact)
         self._pose_key = poses.tobytes()

@@ -170,7 +170,7 @@ def force_error_response(log: Log, start: float, end: float, axis: int = 0) -> d
     ``zmp_overshoot`` = mean(z^a - z^d) / mean(z^c - z^d): 1 where the foot ZMP follows its command as the ST's model
     (15) assumes, > 1 where the robot's own stiffness balances part of the force error. ``dcm_per_gamma`` =
     mean(xi_bar') / mean(gamma_bar); with the ZMP model (15) and no compensation the steady state of (14), (26) is
-    1 / (kappa k_tilde_p - 1) (4 at the paper's k_tilde_p = 1.25, kappa = 1)."""
+    1 / (kappa k_tilde_p - 1) = 1 / (k_p - 1) with the gains (25) (4 at the paper's k_p = 1.25)."""
     m = window_mask(log, start, end)
     if not m.any():
         return {}

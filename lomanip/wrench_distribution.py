@@ -11,8 +11,9 @@ Two QPs are set up once and ``update``d every tick (warm-started):
   and the net moment error becomes a cost, so the CoP lands on the point of the support polygon nearest the
   requested ZMP. The solution is then flagged ``saturated``.
 
-Pressure ratio: r = fraction of the way from the left to the right sole centre of the net wrench's ZMP, cost
-((1 - r) f_Rz - r f_Lz)^2 (zero when the feet share the load in proportion to their distance to the ZMP).
+Pressure ratio: r = fraction of the way from the left to the right sole centre (``cost_point: ankle``: ankle) of the
+net wrench's ZMP, cost ((1 - r) f_Rz - r f_Lz)^2 (zero when the feet share the load in proportion to their distance to
+the ZMP).
 """
 
 from __future__ import annotations

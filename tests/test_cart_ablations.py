@@ -75,7 +75,7 @@ STRADDLE = (4.5, 10.0)
 
 def test_the_uncompensated_robot_balances_part_of_the_force_error_itself(results):
     """Why the two ratios above are missed, measured. The ST's model of the robot (15) has the foot ZMP follow its
-    command; without compensation the loop (14), (26) then settles at xi_bar = gamma_bar / (kappa k_p - 1), 4 gamma_bar
+    command; without compensation the loop (14), (26) then settles at xi_bar = gamma_bar / (k_p - 1), 4 gamma_bar
     at the paper's k_p = 1.25 (tests/test_stabilizer.py checks this on LipmZmpLagPlant). The position-controlled
     humanoid instead puts its measured ZMP 1.43x as far as the command (its stiffness balances part of the force error
     before the per-stance ankle damping brings the CoP back), so its DCM error is 1.3 gamma_bar. The full method's DCM
@@ -84,7 +84,7 @@ def test_the_uncompensated_robot_balances_part_of_the_force_error_itself(results
     full = force_error_response(results["full"][0], *STRADDLE)
     off = force_error_response(results["no_compensation"][0], *STRADDLE)
     assert full["gamma_bar"] < -0.005 and off["gamma_bar"] < -0.005  # pushed back: more resistance than planned
-    model = 1.0 / (StConfig().k_p - 1.0)  # kappa = 1 here: no vertical hand forces planned
+    model = 1.0 / (StConfig().k_p - 1.0)  # kappa k_tilde_p = k_p by (25)
     assert off["zmp_overshoot"] >= 1.2, off  # measured 1.43
     assert off["dcm_per_gamma"] <= 0.5 * model, off  # measured 1.32, against 4
     assert off["dcm_per_gamma"] >= 1.0, off  # the DCM error grows with the force error, the way (14) says

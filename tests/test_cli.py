@@ -27,7 +27,7 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
     import lomanip.diagram
 
     a, b = tmp_path / "a", tmp_path / "b"
-    # the PG told nothing of the 50 N ramp: all of it is force error (a planned load the hands follow is none)
+    # the PG told nothing of the 30 N per hand ramp: all of it is force error (a planned load the hands follow is none)
     blind = ["--set", "pg.hand_wrenches=ignore"]
     assert main(["run", "test_case_3", "--out", str(a), "--duration", "2.5", "--quiet", *blind]) == 0
     assert main(["run", "test_case_3", "--out", str(b), "--duration", "2.5", "--quiet", "--no-plot", *blind,

@@ -260,7 +260,7 @@ def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
 def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
     """The measured wrenches are low-passed (0.05 s) before gamma^a is formed; the PG's gamma^d, kappa^d go through
     the same filter, so hands that follow a planned ramp exactly give gamma_bar = 0 (gamma^d raw would read an error
-    of about -T dgamma^d/dt: 5 mm here, the size of the phantom the audit measured on plan_demo)."""
+    of about -T dgamma^d/dt: 5.9 mm here)."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, TrajectorySource
@@ -297,8 +297,8 @@ def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
     ctx = sim.get_context()
     err = err_log.FindLog(ctx).data()
     gamma = gam_log.FindLog(ctx).data()
-    # the load is real: gamma^a moves by 2 x 0.9 x 30 / (M g) = 8.8 cm over the ramp, about 8.8 cm/s
-    assert abs(gamma[0, -1] - kg[-1][1][0]) < 1e-9 and abs(kg[-1][1][0]) > 0.08
+    # the load is real: gamma^a_x moves by 2 (0.9 x 30 + 0.3 x 40) / (M g) = 12.7 cm over the 1 s ramp
+    assert abs(gamma[0, -1] - kg[-1][1][0]) < 1e-9 and abs(kg[-1][1][0]) > 0.12
     assert np.abs(err).max() < 1e-6, np.abs(err).max()  # (with gamma^d unfiltered: 5.9 mm)
 
 

@@ -45,9 +45,6 @@ class TickLogger(LeafSystem):
         self._count = k + 1
         discrete_state.get_mutable_vector(self._tick).get_mutable_value()[0] = k + 1
 
-    def reset(self) -> None:
-        self._count = 0
-
     def data(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """(times, channels) recorded so far (copies)."""
         n = self._count

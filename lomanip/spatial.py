@@ -37,10 +37,14 @@ def skew(v) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
+def _angles_of_entries(r00, r10, r20, r21, r22) -> np.ndarray:
+    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll) from the five entries of R the angles need."""
+    return np.array([math.atan2(r21, r22), math.atan2(-r20, math.hypot(r00, r10)), math.atan2(r10, r00)])
+
+
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
+    return _angles_of_entries(R[0, 0], R[1, 0], R[2, 0], R[2, 1], R[2, 2])
 
 
 def rpy_from_quaternion(q) -> np.ndarray:
@@ -49,12 +53,8 @@ def rpy_from_quaternion(q) -> np.ndarray:
     w, x, y, z = np.asarray(q, dtype=float).tolist()
     n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w * n, x * n, y * n, z * n
-    r00 = 1.0 - 2.0 * (y * y + z * z)
-    r10 = 2.0 * (x * y + w * z)
-    r20 = 2.0 * (x * z - w * y)
-    r21 = 2.0 * (y * z + w * x)
-    r22 = 1.0 - 2.0 * (x * x + y * y)
-    return np.array([math.atan2(r21, r22), math.atan2(-r20, math.hypot(r00, r10)), math.atan2(r10, r00)])
+    return _angles_of_entries(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y),
+                              2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
 def _log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> np.ndarray:

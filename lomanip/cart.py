@@ -14,15 +14,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lomanip.config import MODELS_DIR, CartConfig, CartModel
+from lomanip.config.models import CartModel
+from lomanip.config.objects import CartConfig
+from lomanip.config.scenario import load_model
 from lomanip.object_plan import region_friction
 
 
 @functools.lru_cache(maxsize=None)
 def load_cart_model(name: str = "cart") -> CartModel:
-    from pydrake.common.yaml import yaml_load_typed
-
-    return yaml_load_typed(schema=CartModel, filename=str(MODELS_DIR / f"{name}.yaml"))
+    """models/<name>.yaml, validated (ConfigError naming the file and the field)."""
+    return load_model(CartModel, name)
 
 
 @dataclass
@@ -46,9 +47,8 @@ def box_inertia(mass: float, size, com) -> object:
 
 def add_cart(plant, model: CartModel, cfg: CartConfig, name: str = "cart") -> CartHandles:
     """The cart body, its pads and the floor regions (before Finalize). Bushings are added by ``add_grasp``."""
-    from pydrake.geometry import AddContactMaterial, Box, ProximityProperties, Sphere
+    from pydrake.geometry import Box, Sphere
     from pydrake.math import RigidTransform
-    from pydrake.multibody.plant import CoulombFriction
 
     instance = plant.AddModelInstance(name)
     inertia = box_inertia(model.mass, model.box_size, model.com)

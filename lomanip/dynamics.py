@@ -21,6 +21,9 @@ from typing import Iterable, Sequence
 import numpy as np
 
 GRAVITY = 9.80665
+# the smallest ZMP scale the controller works with: kappa -> 0 means the hands carry the robot's whole weight and
+# the feet none (eq. 3d); plans below it are rejected and measured values are saturated at it
+KAPPA_MIN = 0.05
 
 
 @dataclass(frozen=True)

@@ -107,7 +107,14 @@ class Phase:
 
 
 class FootstepPlanError(ValueError):
-    """An invalid footstep plan; the message names the step."""
+    """An invalid footstep plan; the message names the step. ``step``: its index (None: the initial feet);
+    ``quantity``: what is out of bounds ('forward', 'lateral', 'yaw', 'width', or 'step' for the step's own
+    timing and shape)."""
+
+    def __init__(self, message: str, step: int | None = None, quantity: str = "step"):
+        super().__init__(message)
+        self.step = step
+        self.quantity = quantity
 
 
 def relative_pose(base: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -134,8 +141,8 @@ class FootstepPlan:
     steps: list[Footstep] = field(default_factory=list)
     limits: StepLimits = field(default_factory=StepLimits)
     zmp_inward_offset: float = 0.02
-    # fractions of the swing over which the foot moves horizontally: the whole swing (BWC holds the first and last 25 %;
-    # measured on the walk, README: its faster swing costs DCM error RMS 0.0083 vs 0.0050 m)
+    # fractions of the swing over which the foot moves horizontally: the whole swing by default (BWC holds the first
+    # and last 25 %, so its foot moves twice as fast in between)
     swing_window: tuple[float, float] = (0.0, 1.0)
     swing_profile: str = "cubic"  # a key of SWING_PROFILES
 
@@ -152,53 +159,55 @@ class FootstepPlan:
         if self.swing_profile not in SWING_PROFILES:
             raise FootstepPlanError(f"swing_profile must be one of {sorted(SWING_PROFILES)}, got {self.swing_profile!r}")
         feet = {"left": self.initial_left, "right": self.initial_right}
-        self._check_pair("initial feet", feet["right"], feet["left"], "left", check_limits=False)
+        self._check_pair("initial feet", None, feet["right"], feet["left"], "left", check_limits=False)
         prev_end = -math.inf
         for i, st in enumerate(self.steps):
             name = f"footstep {i} ({st.foot}, start {st.start:.3f} s)"
             if st.foot not in FEET:
-                raise FootstepPlanError(f"{name}: foot must be 'left' or 'right', got {st.foot!r}")
+                raise FootstepPlanError(f"{name}: foot must be 'left' or 'right', got {st.foot!r}", i)
             if not st.duration > 0.0:
-                raise FootstepPlanError(f"{name}: duration must be > 0 s, got {st.duration}")
+                raise FootstepPlanError(f"{name}: duration must be > 0 s, got {st.duration}", i)
             if not 0.0 < st.double_support_ratio < 1.0:
                 raise FootstepPlanError(
-                    f"{name}: double_support_ratio must be in (0, 1), got {st.double_support_ratio}"
+                    f"{name}: double_support_ratio must be in (0, 1), got {st.double_support_ratio}", i
                 )
             if st.swing_height < 0.0:
-                raise FootstepPlanError(f"{name}: swing_height must be >= 0, got {st.swing_height}")
+                raise FootstepPlanError(f"{name}: swing_height must be >= 0, got {st.swing_height}", i)
             if st.start < prev_end - 1e-9:
                 raise FootstepPlanError(
-                    f"{name}: starts before the previous step ends ({prev_end:.3f} s); step times must increase"
+                    f"{name}: starts before the previous step ends ({prev_end:.3f} s); step times must increase", i
                 )
             support = "right" if st.foot == "left" else "left"
-            self._check_pair(name, feet[support], st.pose, st.foot, check_limits=True)
+            self._check_pair(name, i, feet[support], st.pose, st.foot, check_limits=True)
             feet[st.foot] = st.pose
             prev_end = st.end
 
-    def _check_pair(self, name: str, support: np.ndarray, swing: np.ndarray, swing_foot: str, check_limits: bool):
+    def _check_pair(self, name: str, index: int | None, support: np.ndarray, swing: np.ndarray, swing_foot: str,
+                    check_limits: bool):
         lim = self.limits
         rel = relative_pose(support, swing)
         lateral = rel[1] if swing_foot == "left" else -rel[1]
         if lateral < lim.min_width - 1e-9:
             raise FootstepPlanError(
                 f"{name}: the feet cross or collide: {swing_foot} foot is {lateral:.3f} m to the "
-                f"{'left' if swing_foot == 'left' else 'right'} of the other foot, minimum {lim.min_width:.3f} m"
+                f"{'left' if swing_foot == 'left' else 'right'} of the other foot, minimum {lim.min_width:.3f} m",
+                index, "width",
             )
         if not check_limits:
             return
         if abs(rel[0]) > lim.max_forward + 1e-9:
             raise FootstepPlanError(
-                f"{name}: forward step {rel[0]:.3f} m exceeds the limit +-{lim.max_forward:.3f} m"
+                f"{name}: forward step {rel[0]:.3f} m exceeds the limit +-{lim.max_forward:.3f} m", index, "forward"
             )
         if lateral - lim.nominal_width > lim.max_lateral + 1e-9:
             raise FootstepPlanError(
                 f"{name}: lateral step {lateral - lim.nominal_width:.3f} m beyond the nominal width exceeds the "
-                f"limit {lim.max_lateral:.3f} m"
+                f"limit {lim.max_lateral:.3f} m", index, "lateral"
             )
         if abs(rel[2]) > lim.max_yaw + 1e-9:
             raise FootstepPlanError(
                 f"{name}: yaw step {math.degrees(rel[2]):.2f} deg exceeds the limit "
-                f"+-{math.degrees(lim.max_yaw):.2f} deg"
+                f"+-{math.degrees(lim.max_yaw):.2f} deg", index, "yaw"
             )
 
     # ------------------------------------------------------------------ timeline

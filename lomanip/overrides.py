@@ -1,55 +1,126 @@
-"""``--set key=value`` overrides of a scenario config, checked before anything is simulated."""
+"""``--set key=value`` overrides of a scenario config, checked before anything is built.
+
+``key`` is a dotted field path, with list indices where a field is a list (``st.k_p``, ``plan.midpoint``,
+``cart.regions[1].friction``, ``cart.waypoints[2][0]``). ``value`` is one value of that field's type: a number, true or
+false, a string (taken verbatim), a list (``[0.1, 0.2, 0.0]``), or for a list of sections a list of mappings. It is
+parsed on its own, so it can never set any field but the one its key names.
+"""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-import json
+import re
 import typing
 
-from lomanip.config import ConfigError, ScenarioConfig, validate
+from lomanip.config.scenario import ScenarioConfig, validate
+from lomanip.config.schema import ConfigError, unwrap_optional, type_name, typed_value
+
+_TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
 
-def _field_names(cls) -> list[str]:
-    return [f.name for f in dataclasses.fields(cls)]
+def _field_names(obj) -> list[str]:
+    return [f.name for f in dataclasses.fields(obj)]
 
 
-def check_key(key: str):
-    """The type of the field ``key`` (dotted) names in ScenarioConfig; ConfigError listing the allowed keys if none."""
-    cls = ScenarioConfig
-    path = []
+def _build(value, t):
+    """Checked data as the objects of the schema type ``t`` (sections made by the typed YAML loader)."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    t, _ = unwrap_optional(t)
+    if dataclasses.is_dataclass(t) and isinstance(value, dict):
+        return yaml_load_typed(schema=t, data=yaml.safe_dump(value))
+    if typing.get_origin(t) is list and isinstance(value, list):
+        (item,) = typing.get_args(t)
+        return [_build(v, item) for v in value]
+    return value
+
+
+def _parse_key(key: str) -> list[tuple[str, list[int]]]:
+    tokens = []
     for part in key.split("."):
-        if not (dataclasses.is_dataclass(cls) and isinstance(cls, type)):
-            raise ConfigError(f"--set {key}: {'.'.join(path)} has no sub-fields")
-        hints = typing.get_type_hints(cls)
-        if part not in hints:
-            where = ".".join(path) or "the top level"
-            raise ConfigError(f"--set {key}: unknown key {part!r} in {where}; allowed: {_field_names(cls)}")
-        path.append(part)
-        cls = hints[part]
-    return cls
+        m = _TOKEN.match(part)
+        if m is None:
+            raise ConfigError(f"--set {key}: {part!r} is not a field name (letters, digits, _; list entries as name[i])")
+        tokens.append((m.group(1), [int(i) for i in re.findall(r"\d+", m.group(2))]))
+    return tokens
+
+
+def _locate(cfg: ScenarioConfig, key: str):
+    """The container of the field ``key`` names, how to set it, and its type."""
+    obj, path = cfg, []
+    tokens = _parse_key(key)
+    for n, (name, indices) in enumerate(tokens):
+        where = ".".join(path) or "the top level"
+        if not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)):
+            raise ConfigError(f"--set {key}: {where} is {type_name(type(obj))}, it has no field {name!r}")
+        if name not in _field_names(obj):
+            raise ConfigError(f"--set {key}: unknown key {name!r} in {where}; allowed: {_field_names(obj)}")
+        t = typing.get_type_hints(type(obj))[name]
+        path.append(name)
+        parent, setter_key = obj, name
+        child = getattr(obj, name)
+        for i in indices:
+            t, _ = unwrap_optional(t)
+            if typing.get_origin(t) is not list or child is None:
+                raise ConfigError(f"--set {key}: {'.'.join(path)} is not a list")
+            if i >= len(child):
+                raise ConfigError(f"--set {key}: {'.'.join(path)} has {len(child)} entries, no [{i}]")
+            (t,) = typing.get_args(t)
+            parent, setter_key = child, i
+            child = child[i]
+            path[-1] += f"[{i}]"
+        last = n == len(tokens) - 1
+        if last:
+            return parent, setter_key, t
+        obj = child
+    raise ConfigError(f"--set {key}: empty key")
+
+
+def _parse_value(key: str, text: str, t):
+    import yaml
+
+    base, _ = unwrap_optional(t)
+    if base is str:
+        return text  # verbatim: a string field takes the text as it is
+    if dataclasses.is_dataclass(base):
+        raise ConfigError(f"--set {key}: is a section; set one of its fields ({key}.NAME=VALUE)")
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        problem = getattr(e, "problem", None) or type(e).__name__
+        raise ConfigError(f"--set {key}={text}: not one YAML value ({problem})") from e
+    try:
+        return _build(typed_value(value, t, key), t)
+    except ConfigError as e:
+        raise ConfigError(f"--set {key}={text}: {e}") from e
 
 
 def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConfig:
-    """Return a copy of ``cfg`` with each ``key=value`` applied (value in YAML syntax), validated."""
-    from pydrake.common.yaml import yaml_load_typed
-
-    out = cfg
+    """A copy of ``cfg`` with each ``key=value`` applied, then validated as a whole (so that fields that must agree,
+    like pg.dt and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error names the
+    ``--set`` that gave the value."""
+    out = copy.deepcopy(cfg)
+    applied = []
     for item in assignments:
         if "=" not in item:
-            raise ConfigError(f"--set {item!r}: expected key=value")
-        key, value = item.split("=", 1)
-        key = key.strip()
-        field_type = check_key(key)
-        parts = key.split(".")
-        doc = json.dumps(value.strip()) if field_type is str else value.strip()
-        for p in reversed(parts):
-            doc = f"{{{p}: {doc}}}"
-        try:
-            out = yaml_load_typed(schema=ScenarioConfig, data=doc, defaults=out)
-        except (RuntimeError, ValueError) as e:
-            raise ConfigError(f"--set {key}={value}: {e}") from e
-        try:
-            validate(out)
-        except ConfigError as e:
-            raise ConfigError(f"--set {key}={value}: {e}") from e
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
+        key, text = item.split("=", 1)
+        key, text = key.strip(), text.strip()
+        parent, name, t = _locate(out, key)
+        value = _parse_value(key, text, t)
+        if isinstance(parent, list):
+            parent[name] = value
+        else:
+            setattr(parent, name, value)
+        applied.append((key, text))
+    try:
+        validate(out)
+    except ConfigError as e:
+        field = str(e).split(":", 1)[0]
+        for key, text in reversed(applied):
+            if field == key or field.startswith(key + ".") or field.startswith(key + "["):
+                raise ConfigError(f"--set {key}={text}: {e}") from e
+        raise
     return out

@@ -14,8 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from lomanip import dynamics
-from lomanip.config import HandConfig, ScenarioConfig, WrenchProfileConfig
-from lomanip.footsteps import FEET, Footstep, FootstepPlan, StepLimits, feet_from_midpoint, step_in_place, walk
+from lomanip.config.plan import HandConfig, WrenchProfileConfig
+from lomanip.config.scenario import ScenarioConfig
+from lomanip.config.schema import ConfigError
+from lomanip.footsteps import (FEET, Footstep, FootstepPlan, FootstepPlanError, StepLimits, feet_from_midpoint,
+                               step_in_place, walk)
 from lomanip.object_plan import CartTrajectory, cart_footsteps, cart_hand_forces, cart_hand_poses
 from lomanip.profiles import Level, Sinusoid, WrenchProfile
 
@@ -48,10 +51,50 @@ class CartPlan:
 
 def footstep_plan(cfg: ScenarioConfig, cart: CartPlan | None = None) -> FootstepPlan:
     """The FootstepPlan a scenario's ``plan.footsteps`` describes (following the cart when there is one), with its
-    swing-foot shape."""
+    swing-foot shape. A plan the step limits forbid is a ConfigError naming the YAML field that asks for it."""
     fs = cfg.plan.footsteps
-    plan = _footsteps(cfg, cart)
+    try:
+        plan = _footsteps(cfg, cart)
+    except FootstepPlanError as e:
+        raise ConfigError(f"{_footstep_error_path(cfg, cart, e)}: {e}") from e
     return dataclasses.replace(plan, swing_window=tuple(fs.swing_window), swing_profile=fs.swing_profile)
+
+
+_STEP_FIELD = {"forward": ".x", "lateral": ".y", "width": ".y", "yaw": ".yaw_deg", "step": ""}
+_LIMIT = {"forward": "max_forward", "lateral": "max_lateral", "width": "min_width", "yaw": "max_yaw_deg"}
+
+
+def _footstep_error_path(cfg: ScenarioConfig, cart: CartPlan | None, e: FootstepPlanError) -> str:
+    """The YAML path of what makes footstep ``e.step`` break the limits, and the limit it breaks."""
+    fs = cfg.plan.footsteps
+    limit = f" (limit plan.footsteps.limits.{_LIMIT[e.quantity]})" if e.quantity in _LIMIT else ""
+    if e.step is None:
+        return "plan.footsteps.limits"
+    if cart is not None:
+        # the step lands the feet behind the cart as it will be at the step's end: the waypoint reached then
+        step = _footsteps_unchecked(cfg, cart)[e.step]
+        times = cart.trajectory.waypoints[:, 0]
+        k = int(min(np.searchsorted(times, step.end - 1e-9), len(times) - 1))
+        return f"cart.waypoints[{max(k, 1)}]: the cart moves too fast for the feet to follow{limit}"
+    if fs.kind == "list":
+        return f"plan.footsteps.steps[{e.step}]{_STEP_FIELD[e.quantity]}{limit}"
+    if fs.kind == "walk":
+        for j in range(len(fs.segments)):  # the first segment whose steps break the limits
+            try:
+                _footsteps(dataclasses.replace(cfg, plan=dataclasses.replace(
+                    cfg.plan, footsteps=dataclasses.replace(fs, segments=fs.segments[: j + 1]))), None)
+            except FootstepPlanError:
+                return f"plan.footsteps.segments[{j}]{limit}"
+    return f"plan.footsteps{limit}"
+
+
+def _footsteps_unchecked(cfg: ScenarioConfig, cart: CartPlan) -> list[Footstep]:
+    """The cart-following steps without the limits (to find which one breaks them)."""
+    loose = StepLimits(max_forward=1e9, max_lateral=1e9, max_yaw=1e9, nominal_width=cfg.plan.footsteps.limits.nominal_width,
+                       min_width=-1e9)
+    fs = cfg.plan.footsteps
+    return cart_footsteps(cart.trajectory, cfg.cart.follow_distance, fs.start_time, fs.step_duration,
+                          fs.double_support_ratio, fs.swing_height, loose, fs.zmp_inward_offset).steps
 
 
 def _footsteps(cfg: ScenarioConfig, cart: CartPlan | None) -> FootstepPlan:
@@ -164,7 +207,8 @@ class ReferencePlan:
         contact = np.stack([hands[h]["contact"] for h in HANDS], axis=1)[..., None]
         forces = np.stack([hands[h]["force"] for h in HANDS], axis=1) * contact
         moments = np.stack([hands[h]["moment"] for h in HANDS], axis=1) * contact
-        kappa, gamma = dynamics.zmp_scale_offset_arrays(mass, positions, forces, moments, zmp_height=0.0)
+        kappa, gamma = dynamics.zmp_scale_offset_arrays(mass, positions, forces, moments, zmp_height=0.0, check=False)
+        _check_kappa(cfg, times, kappa, contact[:, :, 0], forces, mass, "reference")
         return cls(
             dt=dt,
             times=times,
@@ -197,11 +241,37 @@ class ReferencePlan:
         return out
 
 
+def _check_kappa(cfg: ScenarioConfig, times, kappa, contact, forces, mass: float, part: str) -> None:
+    """The planned (or applied) hand forces must leave the feet some of the robot's weight: kappa > KAPPA_MIN (3d)."""
+    k = int(np.argmin(kappa))
+    if kappa[k] > dynamics.KAPPA_MIN:
+        return
+    hands = [h for i, h in enumerate(HANDS) if contact[k, i] and forces[k, i, 2] > 0.0] or list(HANDS)
+    lift = float(forces[k, :, 2].sum())
+    raise ConfigError(
+        f"{', '.join(f'plan.{h}_hand.{part}' for h in hands)}: at t = {times[k]:.2f} s the hands pull the robot up by "
+        f"{lift:.0f} N (times plan.hand_force_scale), {100 * (1 - kappa[k]):.0f} % of its weight m g = "
+        f"{mass * dynamics.GRAVITY:.0f} N: the ZMP scale kappa = {kappa[k]:.3f} (eq. 3d) must stay above "
+        f"{dynamics.KAPPA_MIN} (the feet must carry some of the weight)")
+
+
+def check_applied_hand_loads(cfg: ScenarioConfig, plan: "ReferencePlan") -> None:
+    """The loads applied in simulation (reference + disturbance) must not lift the robot either."""
+    disturbance = [wrench_profile(getattr(cfg.plan, f"{h}_hand").disturbance, cfg.plan.hand_force_scale).evaluate(
+        plan.times)[0] for h in HANDS]
+    if not any(np.any(d[:, 2] != 0.0) for d in disturbance):
+        return
+    contact = np.stack([plan.hands[h]["contact"] for h in HANDS], axis=1)
+    forces = np.stack([plan.hands[h]["force"] + d for h, d in zip(HANDS, disturbance)], axis=1) * contact[..., None]
+    kappa = 1.0 - forces[:, :, 2].sum(axis=1) / (plan.mass * dynamics.GRAVITY)
+    _check_kappa(cfg, plan.times, kappa, contact, forces, plan.mass, "disturbance")
+
+
 def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: str = "", scale: float = 1.0) -> dict:
     n = times.size
     pose = np.zeros((n, 6))
     if default_pose is None and h.contact and h.position is None:
-        raise ValueError(f"plan.{name}_hand: a hand in contact needs a position (no robot to take it from)")
+        raise ConfigError(f"plan.{name}_hand.position: a hand in contact needs a position (no robot to take it from)")
     default = np.zeros(6) if default_pose is None else np.asarray(default_pose, float)
     pose[:, :3] = default[:3] if h.position is None else h.position
     pose[:, 3:] = default[3:] if h.rpy_deg is None else np.radians(h.rpy_deg)

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lomanip.config import MODELS_DIR, RobotModel
+from lomanip.config.models import RobotModel
+from lomanip.config.scenario import load_model
 
 FINGER_KEYS = ("THUMB", "INDEX", "LITTLE")
 FEET = ("left", "right")
@@ -40,17 +41,9 @@ def model_mass(urdf: str | None = None) -> float:
 
 
 @functools.lru_cache(maxsize=None)
-def load_robot_model(path: str | None = None) -> RobotModel:
-    from pydrake.common.yaml import yaml_load_typed
-
-    model = yaml_load_typed(schema=RobotModel, filename=str(path or MODELS_DIR / "jvrc1.yaml"))
-    for side in FEET:
-        if side not in model.feet or side not in model.hands:
-            raise ValueError(f"robot model {path}: feet and hands must name 'left' and 'right'")
-    for joint, limit in model.effort_limits.items():
-        if not limit > 0.0:
-            raise ValueError(f"robot model {path}: effort_limits.{joint} must be > 0 N m, got {limit!r}")
-    return model
+def load_robot_model(name: str = "jvrc1") -> RobotModel:
+    """models/<name>.yaml, validated (ConfigError naming the file and the field)."""
+    return load_model(RobotModel, name)
 
 
 @functools.lru_cache(maxsize=None)

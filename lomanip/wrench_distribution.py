@@ -25,7 +25,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from lomanip.config import WrenchQpConfig, validate_qp
+from lomanip.config.controller import WrenchQpConfig
 from lomanip.dynamics import wrench_zmp
 from lomanip.spatial import cross3, rotation_rpy, skew
 
@@ -100,7 +100,7 @@ class WrenchDistributor:
         ankle_offsets=None,
     ):
         self.params = p = params if params is not None else WrenchQpConfig()
-        validate_qp(p)
+        p.validate("qp")
         if not (sole_half_length > 0.0 and sole_half_width > 0.0):
             raise ValueError(f"sole half sizes must be > 0, got {sole_half_length}, {sole_half_width}")
         self.always_osqp = always_osqp

@@ -113,12 +113,12 @@ CART = "cart: {enabled: true, waypoints: [[1, 0.65, 0, 0], [3, 1.0, 0, 0]], "
 
 
 @pytest.mark.parametrize("extra,match", [
-    ("regions: [{name: a, friction: 0}]}", r"cart\.regions\[0\]\.friction: must be in \(0, 2\)"),
+    ("regions: [{name: a, friction: 0}]}", r"cart\.regions\[0\]\.friction: must be a finite number in \(0, 2\)"),
     ("regions: [{name: a}, {name: a}]}", r"cart\.regions\[1\]\.name: must be a unique"),
     ("regions: [{name: a}], friction_changes: [{time: 3, region: b}]}", r"cart\.friction_changes\[0\]\.region"),
-    ("regions: [{name: a, size: [1, 0]}]}", r"cart\.regions\[0\]\.size: must be > 0"),
-    ("follow_distance: 0}", r"cart\.follow_distance: must be > 0"),
-    ("grasp: {force_stiffness: -1}}", r"cart\.grasp\.force_stiffness: must be >= 0"),
+    ("regions: [{name: a, size: [1, 0]}]}", r"cart\.regions\[0\]\.size\[1\]: must be a finite number in \(0, 2000\] m"),
+    ("follow_distance: 0}", r"cart\.follow_distance: must be a finite number in \(0, 5\] m"),
+    ("grasp: {force_stiffness: -1}}", r"cart\.grasp\.force_stiffness: must be a finite number in \[0, 1e6\] N/m"),
 ])
 def test_bad_cart_configs_name_the_field(extra, match):
     from lomanip.config import ConfigError, load_scenario
@@ -137,5 +137,5 @@ def test_a_handle_out_of_reach_is_a_clear_error():
     ctrl = control_robot()
     plan, q, X0 = grasp_setup(cfg, ctrl)  # the shipped distance: the grippers reach the handle
     np.testing.assert_allclose(X0.translation(), [0.65, 0.0, 0.0])
-    with pytest.raises(ConfigError, match=r"cart: the left grasp point .* out of the left hand's reach"):
+    with pytest.raises(ConfigError, match=r"cart\.follow_distance: the left grasp point .* out of the left hand's reach"):
         grasp_setup(apply_overrides(cfg, ["cart.follow_distance=1.2"]), ctrl)

@@ -1,8 +1,15 @@
-"""Scenario configs: every shipped YAML loads; bad values and --set keys fail naming the field."""
+"""Scenario configs: every shipped YAML loads; every number has a finite range checked with its YAML path; bad
+values, bad files and plans that cannot be followed fail naming the field; ``--set`` sets exactly one field."""
+
+import dataclasses
 
 import pytest
 
 from lomanip.config import DIAGRAMS_DIR, ConfigError, load_scenario, resolve_scenario_path
+from lomanip.config.models import CartModel, RobotModel
+from lomanip.config.scenario import ScenarioConfig, load_model
+from lomanip.config.schema import Range, undeclared_numeric_fields
+from lomanip.footsteps import SWING_PROFILES
 from lomanip.overrides import apply_overrides
 
 
@@ -12,24 +19,83 @@ def test_shipped_scenarios_load(path):
     assert cfg.description, f"{path.name} needs a one-line description"
 
 
+def test_every_number_of_every_schema_has_a_finite_range():
+    for schema in (ScenarioConfig, RobotModel, CartModel):
+        assert undeclared_numeric_fields(schema) == [], schema.__name__
+    with pytest.raises(TypeError):
+        Range(0.0, float("inf"))
+
+
+def test_the_shipped_models_load_validated():
+    assert load_model(RobotModel, "jvrc1").feet["left"].body
+    assert load_model(CartModel, "cart").mass == 10.0
+
+
+def test_the_schema_names_the_swing_profiles_the_footsteps_implement():
+    from lomanip.config.plan import SWING_PROFILES as NAMES
+
+    assert set(NAMES) == set(SWING_PROFILES)
+
+
+def test_defaults_are_valid_and_validation_does_not_change_them():
+    cfg = ScenarioConfig()
+    before = dataclasses.asdict(cfg)
+    assert cfg.validate() is cfg and dataclasses.asdict(cfg) == before
+
+
 @pytest.mark.parametrize(
     "yaml,match",
     [
-        ("duration: -1", r"^duration: must be > 0"),
-        ("pg: {kappa: zero}", r"pg\.kappa: must be 'model' or 'one'"),
-        ("pg: {R: 0}", r"pg\.R: must be > 0"),
+        ("duration: -1", r"^duration: must be a finite number in \(0, 600\] s, got -1"),
+        ("duration: .inf", r"^duration: must be a finite number"),
+        ("robot: {mass: .nan}", r"^robot\.mass: must be a finite number in \[0, 1000\] kg"),
+        ("robot: {mass: 0.5}", r"^robot\.mass: must be 0 \(from the model\) or in \[1, 1000\] kg"),
+        ("pg: {kappa: zero}", r"pg\.kappa: must be one of \['model', 'one'\]"),
+        ("pg: {R: 0}", r"pg\.R: must be a finite number in \[1e-12, 1000\]"),
+        ("pg: {horizon: 0.01}", r"pg\.horizon: must be >= 10 pg\.dt = 0\.02 s"),
         ("plan: {footsteps: {kind: hop}}", r"plan\.footsteps\.kind: must be one of"),
-        ("plan: {footsteps: {double_support_ratio: 1.5}}", r"double_support_ratio: must be in \(0, 1\)"),
+        ("plan: {footsteps: {double_support_ratio: 1.5}}", r"double_support_ratio: must be a finite number in \(0, 1\)"),
+        ("plan: {footsteps: {step_duration: .inf}}", r"plan\.footsteps\.step_duration: must be a finite number in "
+                                                      r"\[0\.1, 10\] s"),
         ("plan: {footsteps: {swing_window: [0.8, 0.2]}}", r"plan\.footsteps\.swing_window: must be \[start, end\]"),
-        ("plan: {footsteps: {swing_profile: linear}}", r"plan\.footsteps\.swing_profile: must be one of \['cubic', 'quintic'\]"),
-        ("plan: {left_hand: {position: [0, 1]}}", r"plan\.left_hand\.position: must be 3 finite numbers"),
+        ("plan: {footsteps: {swing_profile: linear}}", r"swing_profile: must be one of \['cubic', 'quintic'\]"),
+        ("plan: {footsteps: {num_steps: 1.5}}", r"^plan\.footsteps\.num_steps: expected an integer, got 1\.5"),
+        ("plan: {footsteps: {steps: [{foot: left}, {foot: middle}]}}", r"plan\.footsteps\.steps\[1\]\.foot"),
+        ("plan: {footsteps: {segments: [[0.1, 0, 0], [0.1, 0]]}}", r"plan\.footsteps\.segments\[1\]: must be 3 numbers"),
+        ("plan: {footsteps: {limits: {min_width: 0.3}}}", r"plan\.footsteps\.limits\.min_width: must be <= "
+                                                          r"nominal_width"),
+        ("plan: {footsteps: {zmp_inward_offset: 0.05}}", r"plan\.footsteps\.zmp_inward_offset: must be < "
+                                                         r"robot\.sole_half_width"),
+        ("plan: {left_hand: {position: [0, 1]}}", r"plan\.left_hand\.position: must be a list of 3 numbers"),
+        ("plan: {left_hand: {position: [0, 1, .inf]}}", r"plan\.left_hand\.position\[2\]: must be a finite number"),
         (
             "plan: {right_hand: {reference: {levels: [{time: 2, ramp: 1}, {time: 2.5}]}}}",
-            r"plan\.right_hand\.reference\.levels\[1\]\.time",
+            r"plan\.right_hand\.reference\.levels\[1\]\.time: must be >= the previous level's end 3 s",
         ),
-        ("qp: {cost_point: toe}", r"qp\.cost_point: must be 'sole' or 'ankle'"),
-        ("pg: {horizon: 2.0, bogus: 1}", r"bogus"),
-        ("pg: {horizon: fast}", r"could not convert"),
+        ("plan: {right_hand: {disturbance: {sinusoids: [{period: 0}]}}}",
+         r"plan\.right_hand\.disturbance\.sinusoids\[0\]\.period"),
+        ("qp: {cost_point: toe}", r"qp\.cost_point: must be one of \['sole', 'ankle'\]"),
+        ("damping: {cop_admittance: 1}", r"damping\.cop_admittance: must be a finite number in \[0, 0\.1\]"),
+        ("hand_impedance: {mass: [1, 2, 3]}", r"hand_impedance\.mass: must be a list of 6 numbers"),
+        ("ik: {velocity_limit_scale: 0}", r"ik\.velocity_limit_scale: must be a finite number in \(0, 1\]"),
+        ("st: {gamma_limit: -0.1}", r"st\.gamma_limit"),
+        ("sim: {time_step: 0.0015}", r"sim\.time_step: must divide pg\.dt = 0\.002 s"),
+        ("sim: {floor_friction: .inf}", r"sim\.floor_friction: must be a finite number in \(0, 10\]"),
+        ("sim: {loads: [{point: [0, 0, 100]}]}", r"sim\.loads\[0\]\.point\[2\]"),
+        ("pg: {dt: 0.0005}\nsim: {time_step: 0.0005}\nduration: 200", r"duration: must be <= 300000 controller ticks"),
+        ("analysis: {force_phases: [{name: a, start: 3, end: 2}]}", r"analysis\.force_phases\[0\]: needs start < end"),
+        ("cart: {enabled: true, waypoints: [[0, 0, 0, 0]]}", r"cart\.waypoints: needs at least 2 waypoints"),
+        ("cart: {enabled: true, waypoints: [[1, 0, 0, 0], [1, 1, 0, 0]]}", r"cart\.waypoints\[1\]\[0\]: times must "
+                                                                           r"increase"),
+        ("cart: {model: ../models/cart}", r"cart\.model: must name a model file in models/"),
+        ("robot: {model: nobody}", r"robot\.model: must name a model file in models/"),
+        ("pg: {horizon: 2.0, bogus: 1}", r"^pg\.bogus: unknown field; pg has \['dt'"),
+        ("pg: {horizon: fast}", r"^pg\.horizon: expected a number, got 'fast'"),
+        ("plan: {midpoint: 1}", r"^plan\.midpoint: expected a list of numbers, got 1"),
+        ("description: 3", r"^description: expected a string, got 3"),
+        ("sim: {loads: {body: PELVIS_S}}", r"^sim\.loads: expected a list of sections"),
+        ("duration: [1, 2", r"YAML syntax error at line 1"),
+        ("- a\n- b", r"must be a YAML mapping of fields, got a list"),
     ],
 )
 def test_bad_values_are_rejected_naming_the_field(yaml, match):
@@ -37,14 +103,53 @@ def test_bad_values_are_rejected_naming_the_field(yaml, match):
         load_scenario(data=yaml)
 
 
-def test_overrides():
-    cfg = load_scenario(resolve_scenario_path("plan_demo"))
-    out = apply_overrides(cfg, ["pg.kappa=one", "plan.left_hand.position=[0.1, 0.2, 0.9]", "duration=3"])
-    assert out.pg.kappa == "one" and out.plan.left_hand.position == [0.1, 0.2, 0.9] and out.duration == 3.0
-    assert cfg.pg.kappa == "model"  # the original is untouched
-    with pytest.raises(ConfigError, match=r"unknown key 'kapa' in pg; allowed: \['dt'"):
-        apply_overrides(cfg, ["pg.kapa=one"])
-    with pytest.raises(ConfigError, match=r"pg\.hand_wrenches: must be 'use' or 'ignore'"):
-        apply_overrides(cfg, ["pg.hand_wrenches=maybe"])
+def test_a_bad_file_is_named(tmp_path):
+    with pytest.raises(ConfigError, match=r"nope\.yaml: no such file"):
+        load_scenario(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_bytes(b"duration: \xff\xfe\n")
+    with pytest.raises(ConfigError, match=r"bad\.yaml: cannot be read"):
+        load_scenario(bad)
+    (tmp_path / "dir.yaml").mkdir()
+    with pytest.raises(ConfigError, match=r"dir\.yaml: not a file"):
+        resolve_scenario_path(str(tmp_path / "dir.yaml"))
     with pytest.raises(ConfigError, match="unknown scenario 'nope'"):
         resolve_scenario_path("nope")
+
+
+def test_overrides_set_one_field_each():
+    cfg = load_scenario(resolve_scenario_path("plan_demo"))
+    out = apply_overrides(cfg, ["pg.kappa=one", "plan.left_hand.position=[0.1, 0.2, 0.9]", "duration=3",
+                                "pg.R=1e-7", "description=a: b, c"])
+    assert out.pg.kappa == "one" and out.plan.left_hand.position == [0.1, 0.2, 0.9] and out.duration == 3.0
+    assert out.pg.R == 1e-7 and out.description == "a: b, c"
+    assert cfg.pg.kappa == "model" and cfg.duration != 3.0  # the original is untouched
+    # everything else is as it was
+    assert dataclasses.replace(out, description=cfg.description, duration=cfg.duration, pg=cfg.pg,
+                               plan=dataclasses.replace(out.plan, left_hand=cfg.plan.left_hand)) == cfg
+    cart = load_scenario(resolve_scenario_path("cart_pushing"))
+    out = apply_overrides(cart, ["cart.regions[1].friction=0.3", "cart.waypoints[2][0]=16.5"])
+    assert out.cart.regions[1].friction == 0.3 and out.cart.waypoints[2][0] == 16.5
+    assert out.cart.regions[0] == cart.cart.regions[0]
+
+
+@pytest.mark.parametrize("item,match", [
+    ("st.k_p=1.5, k_i: 7", r"--set st\.k_p=1\.5, k_i: 7: st\.k_p: expected a number, got \{'1\.5, k_i': 7\}"),
+    ("pg.kapa=one", r"unknown key 'kapa' in pg; allowed: \['dt'"),
+    ("pg.hand_wrenches=maybe", r"pg\.hand_wrenches: must be one of \['use', 'ignore'\]"),
+    ("plan.midpoint=1", r"--set plan\.midpoint=1: plan\.midpoint: expected a list of numbers, got 1"),
+    ("robot.mass=.inf", r"robot\.mass: must be a finite number"),
+    ("st.force_error_compensation=maybe", r"expected true or false"),
+    ("plan.footsteps=3", r"--set plan\.footsteps: is a section; set one of its fields"),
+    ("plan.footsteps.num_steps=2.5", r"expected an integer, got 2\.5"),
+    ("st.k_p=[1", r"not one YAML value"),
+    ("pg.dt", r"expected KEY=VALUE"),
+    ("pg..dt=1", r"'' is not a field name"),
+    ("pg.dt[0]=1", r"pg\.dt is not a list"),
+    ("cart.regions[5].friction=0.1", r"cart\.regions has 3 entries, no \[5\]"),
+    ("sim.loads=[{body: PELVIS_S, pint: [0, 0, 0]}]", r"sim\.loads\[0\]\.pint: unknown field"),
+])
+def test_bad_overrides_name_the_key(item, match):
+    cfg = load_scenario(resolve_scenario_path("cart_pushing"))
+    with pytest.raises(ConfigError, match=match):
+        apply_overrides(cfg, [item])

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from lomanip.config import SimConfig
+from lomanip.config.sim import SimConfig
 
 
 class TouchdownDetector(LeafSystem):

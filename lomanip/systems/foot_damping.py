@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from lomanip.config import FootDampingConfig, validate_damping
+from lomanip.config.controller import FootDampingConfig
 from lomanip.dcm_control import low_pass_step
 from lomanip.spatial import clamp, rotation_rpy, rpy_from_rotation
 from lomanip.systems.bundle import declare_bundle
@@ -77,7 +77,7 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
 class FootDampingControl(LeafSystem):
     def __init__(self, cfg: FootDampingConfig, dt: float):
         super().__init__()
-        validate_damping(cfg)
+        cfg.validate("damping")
         self.cfg, self._dt = cfg, dt
         self._pose = [self.DeclareVectorInputPort(f"{f}_foot_pose", 6) for f in FEET]
         self._vel = [self.DeclareVectorInputPort(f"{f}_foot_velocity", 6) for f in FEET]

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from lomanip.config import HandImpedanceConfig, validate_impedance
+from lomanip.config.controller import HandImpedanceConfig
 from lomanip.dcm_control import low_pass_step
 from lomanip.dynamics import unpack_hand_wrenches
 from lomanip.spatial import clamp, rotation_exp, rotation_rpy, rpy_from_rotation
@@ -45,7 +45,7 @@ def impedance_step(cfg: HandImpedanceConfig, dt: float, p: np.ndarray, dp: np.nd
 class HandImpedanceControl(LeafSystem):
     def __init__(self, cfg: HandImpedanceConfig, dt: float):
         super().__init__()
-        validate_impedance(cfg)
+        cfg.validate("hand_impedance")
         self.cfg, self._dt = cfg, dt
         self._pose = [self.DeclareVectorInputPort(f"{h}_hand_pose", 6) for h in HANDS]
         self._ref = [self.DeclareVectorInputPort(f"{h}_hand_wrench", 6) for h in HANDS]

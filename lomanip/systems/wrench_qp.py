@@ -18,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from lomanip.config import RobotConfig, WrenchQpConfig
+from lomanip.config.controller import WrenchQpConfig
+from lomanip.config.models import RobotConfig
 from lomanip.systems.bundle import declare_bundle
 from lomanip.wrench_distribution import WrenchDistributor
 

@@ -1,0 +1,34 @@
+"""Dataclass schemas for everything a YAML file can say, split by owner, each section validating itself.
+
+- ``schema``: ConfigError, the field helpers that carry ranges, ``Section.validate``;
+- ``scenario``: ScenarioConfig (the top level of diagrams/*.yaml), loading, dumping, scenario names;
+- ``plan``: the feet midpoint, footsteps, hand tasks and wrench profiles;
+- ``objects``: the pushed cart;
+- ``controller``: the blocks' sections (pg, st, qp, damping, hand_impedance, ik);
+- ``sim``: the simulated world;
+- ``models``: the robot section and the schemas of the files in models/.
+
+Angles in YAML are in degrees (fields ending in ``_deg``); everything else is SI. Nothing here imports the domain
+modules; each of those imports its own section.
+"""
+
+from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig, StConfig,
+                                           WrenchQpConfig)
+from lomanip.config.models import CartModel, FootModel, HandModel, RobotConfig, RobotModel
+from lomanip.config.objects import CartConfig, FloorRegionConfig, FrictionChangeConfig, GraspConfig
+from lomanip.config.paths import DIAGRAMS_DIR, MODELS_DIR, REPO_ROOT
+from lomanip.config.plan import (FootstepEntryConfig, FootstepsConfig, HandConfig, PlanConfig, StepLimitsConfig,
+                                     WrenchLevelConfig, WrenchProfileConfig, WrenchSinusoidConfig)
+from lomanip.config.scenario import (AnalysisConfig, ScenarioConfig, WindowConfig, dump_scenario, load_model,
+                                         load_scenario, load_typed, resolve_scenario_path, scenario_names, validate)
+from lomanip.config.schema import ConfigError
+from lomanip.config.sim import BodyLoadConfig, SimConfig
+
+__all__ = [
+    "AnalysisConfig", "BodyLoadConfig", "CartConfig", "CartModel", "ConfigError", "DIAGRAMS_DIR", "FloorRegionConfig",
+    "FootDampingConfig", "FootModel", "FootstepEntryConfig", "FootstepsConfig", "FrictionChangeConfig", "GraspConfig",
+    "HandConfig", "HandImpedanceConfig", "HandModel", "IkConfig", "MODELS_DIR", "PgConfig", "PlanConfig", "REPO_ROOT",
+    "RobotConfig", "RobotModel", "ScenarioConfig", "SimConfig", "StConfig", "StepLimitsConfig", "WindowConfig",
+    "WrenchLevelConfig", "WrenchProfileConfig", "WrenchQpConfig", "WrenchSinusoidConfig", "dump_scenario",
+    "load_model", "load_scenario", "load_typed", "resolve_scenario_path", "scenario_names", "validate",
+]

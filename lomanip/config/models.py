@@ -1,0 +1,82 @@
+"""Model data: the scenario's ``robot:`` section and the schemas of the files in models/ (the robot overlay
+``models/<robot>.yaml`` and the cart ``models/<cart>.yaml``)."""
+
+
+from dataclasses import dataclass
+
+from lomanip.config.paths import MODELS_DIR
+from lomanip.config.schema import Section, join, mapping, model_name, num, require, rows, sections, vector
+
+
+@dataclass
+class RobotConfig(Section):
+    """Robot parameters the controller needs. ``mass`` 0 means: from the model."""
+
+    model: str = model_name("jvrc1", lambda: MODELS_DIR)  # models/<model>.yaml
+    mass: float = num(0.0, 0.0, 1000.0, "kg")
+    # CoP region of each sole, about the sole frame (mc_rtc's JVRC-1 values)
+    sole_half_length: float = num(0.10, 0.0, 0.5, "m", lo_open=True)
+    sole_half_width: float = num(0.04, 0.0, 0.5, "m", lo_open=True)
+
+    def check(self, path: str) -> None:
+        require(self.mass == 0.0 or self.mass >= 1.0, f"{path}.mass", "must be 0 (from the model) or in [1, 1000] kg",
+                self.mass)
+
+
+@dataclass
+class FootModel(Section):
+    body: str = ""
+    sole_offset: list[float] = vector([0.0, 0.0, 0.0], -1.0, 1.0, "m")
+
+
+@dataclass
+class HandModel(Section):
+    body: str = ""
+    gripper_offset: list[float] = vector([0.0, 0.0, 0.0], -1.0, 1.0, "m")
+    gripper_rpy_deg: list[float] = vector([0.0, 0.0, 0.0], -360.0, 360.0, "deg")
+
+
+@dataclass
+class RobotModel(Section):
+    """models/jvrc1.yaml: what we add to the robot's URDF (sole frames and contact points, sensor and gripper frames,
+    PD gains, effort limits, the nominal posture)."""
+
+    description: str = ""
+    weld_fingers: bool = True
+    floating_base: str = "PELVIS_S"
+    torso: str = "WAIST_R_S"
+    feet: dict[str, FootModel] = sections(dict, max_items=2)
+    sole_contact_points: list[list[float]] = rows([], 2, -1.0, 1.0, "m", min_rows=3, max_rows=100)  # x, y in the sole
+    sole_sphere_radius: float = num(0.01, 0.0, 0.1, "m", lo_open=True)
+    sole_box_size: list[float] = vector([0.252, 0.1, 0.02], 0.0, 1.0, "m", lo_open=True)
+    hands: dict[str, HandModel] = sections(dict, max_items=2)
+    pd_gains: dict[str, list[float]] = mapping(vector([0.0, 0.0], 0.0, 1.0e6))  # joint-name pattern: [kp, kd]
+    # actuator effort limits [N m]: each joint's URDF <limit effort>, unless named here ("default": all the others)
+    effort_limits: dict[str, float] = mapping(num(0.0, 0.0, 1.0e4, "N m", lo_open=True))
+    nominal_posture_deg: dict[str, float] = mapping(num(0.0, -360.0, 360.0, "deg"))
+
+    def check(self, path: str) -> None:
+        for key in ("feet", "hands"):
+            require(set(getattr(self, key)) == {"left", "right"}, join(path, key), "must name 'left' and 'right'",
+                    sorted(getattr(self, key)))
+
+
+@dataclass
+class CartModel(Section):
+    """models/cart.yaml: a box body with a handle bar and sliding pads."""
+
+    description: str = ""
+    mass: float = num(10.0, 0.0, 1000.0, "kg", lo_open=True)
+    com: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
+    box_size: list[float] = vector([0.85, 0.8, 0.65], 0.0, 10.0, "m", lo_open=True)
+    box_center: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
+    handle_center: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
+    handle_length: float = num(0.8, 0.0, 10.0, "m", lo_open=True)
+    handle_radius: float = num(0.015, 0.0, 0.5, "m", lo_open=True)
+    grasp_points: list[list[float]] = rows([], 3, -10.0, 10.0, "m", min_rows=2, max_rows=2)  # left, right
+    pad_points: list[list[float]] = rows([], 2, -10.0, 10.0, "m", min_rows=3, max_rows=100)  # x, y on the floor
+    pad_radius: float = num(0.01, 0.0, 0.5, "m", lo_open=True)
+    pad_friction: float = num(1.0, 0.0, 10.0, lo_open=True)
+    # N/m, point-contact stiffness of pads and regions (series-combined: half per pad)
+    pad_stiffness: float = num(1.0e5, 0.0, 1.0e9, "N/m", lo_open=True)
+    pad_relaxation_time: float = num(0.0, 0.0, 10.0, "s")  # SAP dissipation; larger values make the sliding cart hop

@@ -1,63 +1,116 @@
-"""Command line: ``lomanip list|plan|run|plot|compare|diagram ...``."""
+"""Command line: ``lomanip list|plan|run|plot|compare|diagram ...``.
+
+Exit codes: 0 ran (and the robot stood); 3 ran and the robot fell (log, metrics and figures written); 2 bad input
+(one line ``lomanip: error: ...`` on stderr, nothing written); 1 internal error (a bug: the traceback is saved to a
+file the message names); 130 interrupted (Ctrl-C: the log so far is written, metrics.json says ``interrupted``).
+"""
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
-from lomanip import config as cfgmod
-from lomanip.config import ConfigError
+from lomanip.config.schema import ConfigError
+
+EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_FELL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
-def _load(name: str, sets: list[str], duration: float | None) -> cfgmod.ScenarioConfig:
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2 through ConfigError, like every other bad input)."""
+
+    def error(self, message: str):
+        raise ConfigError(f"{message} (see {self.prog} --help)")
+
+
+def _load(name: str, sets: list[str], duration: float | None):
+    from lomanip.config.scenario import load_scenario, resolve_scenario_path, validate
     from lomanip.overrides import apply_overrides
 
-    cfg = cfgmod.load_scenario(cfgmod.resolve_scenario_path(name))
-    cfg = apply_overrides(cfg, sets)
+    cfg = apply_overrides(load_scenario(resolve_scenario_path(name)), sets)
     if duration is not None:
-        cfg = apply_overrides(cfg, [f"duration={duration}"])
+        cfg.duration = duration
+        try:
+            validate(cfg)
+        except ConfigError as e:
+            raise ConfigError(f"--duration {duration:g}: {e}") from e
     return cfg
+
+
+def _stem(scenario: str) -> str:
+    return Path(scenario).stem
 
 
 def cmd_plan(args) -> int:
     """Plan the CoM of a scenario with the PG alone (no robot) and plot it."""
+    from lomanip.config.scenario import dump_scenario
     from lomanip.diagram import simulate_planner
+    from lomanip.outputs import OutputDir, check_output_dir
     from lomanip.plots import plot_plan
 
     cfg = _load(args.scenario, args.set, args.duration)
-    out = Path(args.out or f"runs/{Path(args.scenario).stem}_plan")
+    out = check_output_dir(args.out or f"runs/{_stem(args.scenario)}_plan")
     t0 = time.perf_counter()
     log = simulate_planner(cfg)
     wall = time.perf_counter() - t0
-    log.save(out / "log.npz")
-    (out / "config.yaml").write_text(cfgmod.dump_scenario(cfg))
-    png = plot_plan(log, out / "plan.png", title=cfg.description)
-    print(f"planned {cfg.duration:.1f} s in {wall:.2f} s wall; wrote {out / 'log.npz'} and {png}")
-    return 0
+    with OutputDir(out) as staged:
+        log.save(staged.path / "log.npz")
+        (staged.path / "config.yaml").write_text(dump_scenario(cfg))
+        plot_plan(log, staged.path / "plan.png", title=cfg.description)
+        staged.commit()
+    print(f"planned {cfg.duration:.1f} s in {wall:.2f} s wall; wrote {out / 'log.npz'} and {out / 'plan.png'}")
+    return EXIT_OK
+
+
+class _StopOnSigint:
+    """While active, the first Ctrl-C asks the simulation to stop (its log is kept); a second one interrupts at
+    once."""
+
+    def __init__(self):
+        self.event = threading.Event()
+        self._previous = None
+
+    def _handler(self, signum, frame):
+        if self.event.is_set():
+            raise KeyboardInterrupt
+        self.event.set()
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+        return self.event
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
 
 
 def cmd_run(args) -> int:
     """Simulate a scenario's closed loop and write log.npz, config.yaml, metrics.json and (unless --no-plot) the
     figures."""
+    from lomanip.outputs import check_output_dir
+    from lomanip.progress import Progress
     from lomanip.runner import run_scenario
 
     cfg = _load(args.scenario, args.set, args.duration)
-    out = Path(args.out or f"runs/{Path(args.scenario).stem}")
-    _, metrics = run_scenario(cfg, out, progress=not args.quiet)
-    status = f"FELL at {metrics['fall_time']:.2f} s ({metrics['fall_reason']})" if metrics["fell"] else "no fall"
-    print(f"{Path(args.scenario).stem}: {status}; dcm_error_rms {metrics['dcm_error_rms']:.4f} m, max tilt "
-          f"{metrics['max_base_tilt_deg']:.2f} deg, real-time factor {metrics['realtime_factor']:.2f}; wrote {out}")
-    if "cart_final_error_m" in metrics:
-        print(f"cart: final error {metrics['cart_final_error_m']:.4f} m, max tilt {metrics['cart_max_tilt_deg']:.2f} deg, "
-              f"hand force error rms {metrics['hand_force_err_rms']:.2f} N")
-    if not args.no_plot:
-        from lomanip.plots import plot_run
-
-        for path in plot_run(out):
-            print(path)
-    return 0
+    name = _stem(args.scenario)
+    out = check_output_dir(args.out or f"runs/{name}")
+    progress = Progress(cfg.duration, name, "off" if args.quiet else ("bar" if args.progress else "auto"))
+    with _StopOnSigint() as stop:
+        _, m = run_scenario(cfg, out, progress=progress, plot=not args.no_plot, stop=stop)
+    status = (f"FELL at {m['fall_time']:.2f} s ({m['fall_reason']})" if m["fell"] else
+              f"INTERRUPTED at {m['sim_time']:.2f} s" if m["interrupted"] else "no fall")
+    print(f"{name}: {status}; dcm_error_rms {m['dcm_error_rms']:.4f} m, max tilt {m['max_base_tilt_deg']:.2f} deg, "
+          f"real-time factor {m['realtime_factor']:.2f}; wrote {out}")
+    if "cart_final_error_m" in m:
+        print(f"cart: final error {m['cart_final_error_m']:.4f} m, max tilt {m['cart_max_tilt_deg']:.2f} deg, "
+              f"hand force error rms {m['hand_force_err_rms']:.2f} N")
+    if m["interrupted"]:
+        return EXIT_INTERRUPTED
+    return EXIT_FELL if m["fell"] else EXIT_OK
 
 
 def cmd_plot(args) -> int:
@@ -65,20 +118,28 @@ def cmd_plot(args) -> int:
 
     for path in plot_run(args.dir):
         print(path)
-    return 0
+    return EXIT_OK
 
 
 def cmd_compare(args) -> int:
     from lomanip.logs import Log
-    from lomanip.plots import plot_compare
+    from lomanip.outputs import check_output_file
+    from lomanip.plots import COMPARE_CHANNELS, plot_compare
 
-    logs = [Log.load(d) for d in args.dirs]
-    labels = args.labels.split(",") if args.labels else [Path(d).name for d in args.dirs]
-    if len(labels) != len(logs):
-        raise ConfigError(f"--labels: {len(labels)} labels for {len(logs)} runs")
-    out = Path(args.out or Path(args.dirs[0]) / f"compare_{'_'.join(Path(d).name for d in args.dirs[1:])}.png")
+    labels = args.labels.split(",") if args.labels is not None else [Path(d).name for d in args.dirs]
+    if len(labels) != len(args.dirs):
+        raise ConfigError(f"--labels: {len(labels)} labels for {len(args.dirs)} runs")
+    if any(not label.strip() for label in labels):
+        raise ConfigError(f"--labels: empty label in {args.labels!r}")
+    default = Path(args.dirs[0]).parent / f"compare_{'_'.join(Path(d).name for d in args.dirs)}.png"
+    out = check_output_file(args.out or default)
+    logs = []
+    for d in args.dirs:
+        log = Log.load(d)
+        log.require(COMPARE_CHANNELS, "lomanip compare", d)
+        logs.append(log)
     print(plot_compare(logs, labels, out, title=" vs ".join(labels)))
-    return 0
+    return EXIT_OK
 
 
 def cmd_diagram(args) -> int:
@@ -87,65 +148,76 @@ def cmd_diagram(args) -> int:
     import subprocess
 
     from lomanip.diagram import build_closed_loop
+    from lomanip.outputs import replace_file
 
     cfg = _load(args.scenario, [], None)
-    loop = build_closed_loop(cfg)
     out = Path(args.out or "runs/diagrams")
-    out.mkdir(parents=True, exist_ok=True)
-    stem = Path(args.scenario).stem
-    dot_path = out / f"{stem}.dot"
-    dot_path.write_text(loop.diagram.GetGraphvizString(max_depth=args.depth))
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a directory")
+    if not 0 <= args.depth <= 10:
+        raise ConfigError(f"--depth: must be in [0, 10], got {args.depth}")
+    loop = build_closed_loop(cfg)
+    stem = _stem(args.scenario)
+    text = loop.diagram.GetGraphvizString(max_depth=args.depth)
+    dot_path = replace_file(lambda p: p.write_text(text), out / f"{stem}.dot")
     print(dot_path)
     dot = shutil.which("dot")
     if dot is None:
         print("the `dot` program (Graphviz) is not installed, so only the source was written; to render it: "
               "apt-get update && apt-get install -y graphviz, then lomanip diagram again (or dot -Tsvg FILE.dot)")
-        return 0
+        return EXIT_OK
     for fmt in ("svg", "png"):
-        target = out / f"{stem}.{fmt}"
-        subprocess.run([dot, f"-T{fmt}", str(dot_path), "-o", str(target)], check=True)
+        target = replace_file(lambda p: subprocess.run([dot, f"-T{fmt}", str(dot_path), "-o", str(p)], check=True,
+                                                      capture_output=True), out / f"{stem}.{fmt}")
         print(target)
-    return 0
+    return EXIT_OK
 
 
 def cmd_list(args) -> int:
-    for path in sorted(cfgmod.DIAGRAMS_DIR.glob("*.yaml")):
+    from lomanip.config.paths import DIAGRAMS_DIR
+    from lomanip.config.scenario import load_scenario
+
+    for path in sorted(DIAGRAMS_DIR.glob("*.yaml")):
         try:
-            desc = cfgmod.load_scenario(path).description
+            desc = load_scenario(path).description
         except ConfigError as e:
             desc = f"(invalid: {e})"
         print(f"{path.stem:28s} {desc}")
-    return 0
+    return EXIT_OK
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="lomanip", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="lomanip", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    def scenario_options(p, what: str):
+        p.add_argument("--out", help=f"output directory (default {what})")
+        p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override one config field by its dotted path (repeatable)")
+        p.add_argument("--duration", type=float, help="override the duration [s]")
 
     p = sub.add_parser("plan", help="plan a scenario's CoM with the pattern generator alone and plot it")
     p.add_argument("scenario", nargs="?", default="plan_demo", help="scenario name in diagrams/ or a YAML path")
-    p.add_argument("--out", help="output directory (default runs/NAME_plan)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config field")
-    p.add_argument("--duration", type=float, help="override the duration [s]")
+    scenario_options(p, "runs/NAME_plan")
     p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("run", help="simulate a scenario's closed loop; writes log.npz, config.yaml, metrics.json")
     p.add_argument("scenario", help="scenario name in diagrams/ or a YAML path")
-    p.add_argument("--out", help="output directory (default runs/NAME)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config field")
-    p.add_argument("--duration", type=float, help="override the duration [s]")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    scenario_options(p, "runs/NAME")
+    shown = p.add_mutually_exclusive_group()
+    shown.add_argument("--progress", action="store_true", help="a progress bar even when stderr is not a terminal")
+    shown.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--no-plot", action="store_true", help="do not write the figures")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("plot", help="write the figures of a saved run (from its log.npz alone)")
+    p = sub.add_parser("plot", help="write the figures of a saved run or plan (from its log.npz alone)")
     p.add_argument("dir", help="a run directory (with log.npz)")
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("compare", help="overlay saved runs (e.g. the full method and an ablation) in one figure")
     p.add_argument("dirs", nargs="+", help="run directories")
     p.add_argument("--labels", help="comma-separated labels (default: directory names)")
-    p.add_argument("--out", help="output PNG (default: in the first run's directory)")
+    p.add_argument("--out", help="output figure (.png, .pdf or .svg; default: beside the first run)")
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("diagram", help="write a scenario's Drake diagram as Graphviz (SVG/PNG if `dot` exists)")
@@ -156,13 +228,39 @@ def main(argv: list[str] | None = None) -> int:
 
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
     p.set_defaults(func=cmd_list)
+    return parser
 
-    args = parser.parse_args(argv)
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def save_traceback() -> Path:
+    """The current exception's traceback, in a file of its own under the temporary directory."""
+    import tempfile
+    import traceback
+
+    fd, name = tempfile.mkstemp(prefix=f"lomanip-traceback-{time.strftime('%Y%m%d-%H%M%S')}-", suffix=".txt")
+    with open(fd, "w") as f:
+        f.write(f"lomanip {' '.join(sys.argv[1:])}\n\n{traceback.format_exc()}")
+    return Path(name)
+
+
+def main(argv: list[str] | None = None) -> int:
     try:
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except ConfigError as e:
-        print(f"lomanip: error: {e}", file=sys.stderr)
-        return 2
+        print(f"lomanip: error: {_one_line(e)}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("lomanip: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as e:  # a bug: say so in one line, keep the traceback in a file
+        path = save_traceback()
+        print(f"lomanip: internal error (a bug, please report it): {type(e).__name__}: {_one_line(e)[:300]}; "
+              f"the traceback is in {path}", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

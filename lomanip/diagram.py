@@ -25,6 +25,7 @@ from lomanip.systems.reference import ReferenceGenerator
 
 
 def scenario_mass(cfg: cfgmod.ScenarioConfig) -> float:
+    """The mass the controller plans with: ``robot.mass``, or the model's."""
     return cfg.robot.mass if cfg.robot.mass > 0.0 else model_mass()
 
 
@@ -68,7 +69,8 @@ PLANNER_CHANNELS = {
 
 def build_planner(cfg: cfgmod.ScenarioConfig) -> Planner:
     """ReferenceGenerator -> PreviewControlPG, with every output in PLANNER_CHANNELS logged at the PG period."""
-    plan = ReferencePlan.from_config(cfg, scenario_mass(cfg))
+    setup = scenario_setup(cfg)
+    cfg, plan = setup.cfg, setup.plan
     builder = DiagramBuilder()
     ref = builder.AddNamedSystem("reference", ReferenceGenerator(plan))
     pg = make_pg(builder, cfg, plan)
@@ -102,8 +104,9 @@ def add_tick_logger(builder: DiagramBuilder, systems: dict, channels: dict, peri
     return logger
 
 
-def collect_log(logger: TickLogger, meta: dict) -> Log:
-    time, channels = logger.data()
+def collect_log(logger: TickLogger, meta: dict, context=None) -> Log:
+    """The logger's rows (of the simulation ``context`` belongs to, when given) as a Log."""
+    time, channels = logger.data(context)
     return Log(time=time, channels=channels, meta=meta)
 
 
@@ -219,6 +222,52 @@ def hand_defaults(robot, midpoint_deg) -> dict:
 
 
 @dataclass
+class ScenarioSetup:
+    """What the controller knows before its first tick, from the config alone: the control robot, the reference plan
+    and the initial configuration (with its hands on the object when there is one)."""
+
+    cfg: cfgmod.ScenarioConfig  # with the initial feet midpoint the object's plan starts from
+    model: object  # RobotModel
+    ctrl: object  # Jvrc: the controller's kinematic model
+    mass: float
+    plan: ReferencePlan
+    q0: np.ndarray  # initial configuration of the robot
+    q_posture: np.ndarray  # the IK's posture target
+    cart_plan: object = None  # lomanip.plan.CartPlan when the scenario pushes a cart
+    cart_pose0: object = None  # its initial RigidTransform
+
+
+def scenario_setup(cfg: cfgmod.ScenarioConfig) -> ScenarioSetup:
+    """Load the robot, solve the initial posture and plan every reference. Everything that can make a plan
+    impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out of
+    reach) raises a ConfigError naming the YAML field here, before any plant is built."""
+    import copy
+    import math
+
+    from lomanip.plan import check_applied_hand_loads
+    from lomanip.robot import control_robot, load_robot_model, nominal_configuration
+
+    model = load_robot_model(cfg.robot.model)
+    ctrl = control_robot(model)
+    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
+    cart_plan, q_grasp, cart_pose0 = None, None, None
+    if cfg.cart.enabled:
+        from lomanip.object_plan import follow_midpoint
+
+        cart_plan, q_grasp, cart_pose0 = grasp_setup(cfg, ctrl)
+        traj = cart_plan.trajectory
+        mid = follow_midpoint(traj.pose(traj.start)[0], cfg.cart.follow_distance)
+        cfg = copy.deepcopy(cfg)
+        cfg.plan.midpoint = [float(mid[0]), float(mid[1]), math.degrees(mid[2])]
+    mid = (cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2]))
+    q0 = nominal_configuration(ctrl, mid) if q_grasp is None else q_grasp
+    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), cart=cart_plan)
+    check_applied_hand_loads(cfg, plan)
+    return ScenarioSetup(cfg, model, ctrl, mass, plan, q0, ctrl.q_nominal if q_grasp is None else q_grasp,
+                         cart_plan, cart_pose0)
+
+
+@dataclass
 class ClosedLoop:
     """The whole of Fig. 1 around the simulated JVRC-1."""
 
@@ -234,13 +283,19 @@ class ClosedLoop:
     scene_graph: object = None
     cart_plan: object = None
 
-    def simulate(self, duration: float | None = None, progress: bool = False) -> tuple[Log, dict]:
-        """Run until ``duration`` (default: the scenario's) or a fall (base tilt > sim.fall_tilt_deg or pelvis below
-        sim.fall_height). Returns the log and {"fell", "fall_time", "fall_reason", "sim_time", "wall_time"}."""
+    def simulate(self, duration: float | None = None, progress: bool | str = False,
+                 stop=None) -> tuple[Log, dict]:
+        """Run until ``duration`` (default: the scenario's), a fall (base tilt > sim.fall_tilt_deg or pelvis below
+        sim.fall_height, checked from the first plant step on) or ``stop`` (a ``threading.Event``: set it, e.g. from
+        a SIGINT handler, to end the run early with its log so far). ``progress``: False, True (a bar on a terminal,
+        status lines otherwise), a ``lomanip.progress.Progress`` mode or a Progress. Returns the log and {"fell", "fall_time",
+        "fall_reason", "interrupted", "sim_time", "wall_time"}."""
         import math
         import time as _time
 
         from pydrake.systems.framework import EventStatus
+
+        from lomanip.progress import Progress
 
         cfg = self.cfg
         duration = cfg.duration if duration is None else duration
@@ -249,24 +304,24 @@ class ClosedLoop:
         plant_ctx = self.plant.GetMyContextFromRoot(root)
         base = self.robot.base_body
         cos_tilt = math.cos(math.radians(cfg.sim.fall_tilt_deg))
-        fall = {"fell": False, "fall_time": None, "fall_reason": ""}
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=int(round(duration * 10)), unit="0.1 s", desc=cfg.description[:40] or "simulating")
-        last = [0]
+        fall = {"fell": False, "fall_time": None, "fall_reason": "", "interrupted": False}
+        if isinstance(progress, Progress):
+            bar = progress
+        else:
+            bar = Progress(duration, "lomanip", {True: "auto", False: "off", None: "off"}.get(progress, progress))
         next_check = [0.0]
 
         def monitor(context):
             t = context.get_time()
-            if t < next_check[0]:  # the fall check every FALL_CHECK_PERIOD, not every plant step
+            if stop is not None and stop.is_set():
+                fall["interrupted"] = True
+                return EventStatus.ReachedTermination(None, "interrupted")
+            # from the first step on (t = 0 is Initialize: the first tick is logged first), every FALL_CHECK_PERIOD
+            if t <= 0.0 or t < next_check[0]:
                 return EventStatus.DidNothing()
             next_check[0] = t + FALL_CHECK_PERIOD - 1e-9
+            bar.update(t)
             X = self.plant.EvalBodyPoseInWorld(plant_ctx, base)
-            if bar is not None and int(t * 10) > last[0]:
-                bar.update(min(int(t * 10), bar.total) - last[0])
-                last[0] = min(int(t * 10), bar.total)
             z_axis_z = X.rotation().matrix()[2, 2]
             if z_axis_z < cos_tilt or X.translation()[2] < cfg.sim.fall_height:
                 fall.update(fell=True, fall_time=t,
@@ -276,20 +331,24 @@ class ClosedLoop:
 
         sim.set_monitor(monitor)
         sim.Initialize()
+        bar.start()
         t0 = _time.perf_counter()
         end = duration + 0.5 * cfg.pg.dt
         for change in sorted(cfg.cart.friction_changes if self.cart is not None else [], key=lambda c: c.time):
-            if change.time >= end or fall["fell"]:
+            if change.time >= end or fall["fell"] or fall["interrupted"]:
                 break
             sim.AdvanceTo(change.time)
             self.set_region_friction(root, change.region, change.friction)
-        if not fall["fell"]:
+        if not (fall["fell"] or fall["interrupted"]):
             sim.AdvanceTo(end)
         wall = _time.perf_counter() - t0
-        if bar is not None:
-            bar.close()
-        info = dict(fall, sim_time=min(root.get_time(), duration), wall_time=wall)
-        return collect_log(self.logger, run_meta(cfg, "closed_loop")), info
+        t_end = min(root.get_time(), duration)
+        outcome = (f"fell at {fall['fall_time']:.2f} s ({fall['fall_reason']})" if fall["fell"] else
+                   "interrupted" if fall["interrupted"] else "stood")
+        bar.close(t_end, outcome)
+        info = dict(fall, sim_time=t_end, wall_time=wall)
+        logger_ctx = self.logger.GetMyContextFromRoot(root)
+        return collect_log(self.logger, run_meta(cfg, "closed_loop"), logger_ctx), info
 
     def set_region_friction(self, root_context, region: str, effective: float) -> None:
         """Change a cart floor region's effective friction in a running simulation."""
@@ -331,16 +390,14 @@ def channels_for(cfg: cfgmod.ScenarioConfig) -> dict:
 
 
 def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, zmp_offset=None) -> ClosedLoop:
-    """Plant (JVRC-1 on a floor) + every block of Fig. 1, wired as DESIGN.md says; loggers at the controller period.
+    """Plant (JVRC-1 on a floor) + every block of Fig. 1 (docs/design.md); loggers at the controller period.
     ``zmp_offset``: optional Drake trajectory (2 rows) added to the ST's command ZMP (ZMP-lag identification)."""
-    import math
 
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.systems.primitives import ConstantVectorSource
 
     from lomanip.dynamics import omega as lipm_omega
-    from lomanip.robot import (FEET, HANDS, add_floor, add_jvrc, ankles_in_soles, control_robot, load_robot_model,
-                               nominal_configuration)
+    from lomanip.robot import FEET, HANDS, add_floor, add_jvrc, ankles_in_soles
     from lomanip.systems.contact import TouchdownDetector
     from lomanip.systems.diff_ik import DifferentialIK
     from lomanip.systems.estimator import StateEstimator
@@ -349,25 +406,17 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
     from lomanip.systems.stabilizer import DcmStabilizer
     from lomanip.systems.wrench_qp import WrenchDistributionQP
 
+    setup = scenario_setup(cfg)
+    cfg, model, ctrl, mass, plan, q0 = setup.cfg, setup.model, setup.ctrl, setup.mass, setup.plan, setup.q0
+    cart_plan, cart_pose0 = setup.cart_plan, setup.cart_pose0
     dt = cfg.pg.dt
-    model = load_robot_model(str(cfgmod.MODELS_DIR / f"{cfg.robot.model}.yaml"))
+    w = lipm_omega(cfg.plan.com_height)
     builder = DiagramBuilder()
     plant_cfg = MultibodyPlantConfig(
         time_step=cfg.sim.time_step,
         discrete_contact_approximation=cfg.sim.discrete_contact_approximation,
         contact_model="point" if cfg.sim.contact == "point" else "hydroelastic_with_fallback",
     )
-    ctrl = control_robot(model)
-    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
-    w = lipm_omega(cfg.plan.com_height)
-    cart_plan, q_grasp = None, None
-    if cfg.cart.enabled:
-        cart_plan, q_grasp, cart_pose0 = grasp_setup(cfg, ctrl)
-        cfg = cfgmod.copy_with_midpoint(cfg, cart_plan)
-    mid = (cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2]))
-    q0 = nominal_configuration(ctrl, mid) if q_grasp is None else q_grasp
-    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), cart=cart_plan)
-
     plant, scene_graph = AddMultibodyPlant(plant_cfg, builder)
     robot = add_jvrc(plant, model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
                      stiffness=cfg.sim.foot_contact_stiffness, dissipation=cfg.sim.foot_contact_dissipation)
@@ -438,7 +487,7 @@ def build_closed_loop(cfg: cfgmod.ScenarioConfig, channels: dict | None = None, 
                         S["damping"].GetInputPort(f"{s}_foot_wrench_measured"))
     S["ik"] = builder.AddNamedSystem(
         "diff_ik",
-        DifferentialIK(ctrl, cfg.ik, dt, q0, ctrl.q_nominal if q_grasp is None else q_grasp,
+        DifferentialIK(ctrl, cfg.ik, dt, q0, setup.q_posture,
                        np.array([*plan.ext_zmp[0], plan.com_height])),
     )
     for name in ("com_target", "com_vel_target", "com_acc_command"):
@@ -556,8 +605,9 @@ def grasp_setup(cfg: cfgmod.ScenarioConfig, ctrl):
         err = np.linalg.norm(ik.frame_pose(f"{s}_gripper")[0] - hands[i, :3])
         if err > 2e-3:
             raise cfgmod.ConfigError(
-                f"cart: the {s} grasp point {hands[i, :3].round(3).tolist()} is out of the {s} hand's reach "
-                f"(closest {err:.3f} m); change cart.follow_distance or the cart model's grasp_points"
+                f"cart.follow_distance: the {s} grasp point {hands[i, :3].round(3).tolist()} is out of the {s} "
+                f"hand's reach (closest {err:.3f} m) from {cfg.cart.follow_distance:g} m behind the cart; change "
+                f"cart.follow_distance or the grasp_points of models/{cfg.cart.model}.yaml"
             )
     X0 = RigidTransform(RollPitchYaw(0.0, 0.0, c0[2]), [c0[0], c0[1], 0.0])
     return CartPlan(traj, model, rotations), q, X0
@@ -587,7 +637,7 @@ def build_plant_only(cfg: cfgmod.ScenarioConfig, inputs=None) -> tuple[Diagram, 
 
     from lomanip.robot import add_floor, add_jvrc, load_robot_model, nominal_configuration
 
-    model = load_robot_model(str(cfgmod.MODELS_DIR / f"{cfg.robot.model}.yaml"))
+    model = load_robot_model(cfg.robot.model)
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(
         MultibodyPlantConfig(

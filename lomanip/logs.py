@@ -7,10 +7,15 @@ package versions). ``lomanip plot`` works from a saved log alone.
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from lomanip.config.schema import ConfigError
+
+KINDS = ("closed_loop", "planner", "reduced")
 
 
 @dataclass
@@ -37,12 +42,37 @@ class Log:
 
     @classmethod
     def load(cls, path: str | Path) -> "Log":
+        """A saved log (``path`` or ``path``/log.npz). A missing, truncated or foreign file is a ConfigError naming
+        it."""
         path = Path(path)
         if path.is_dir():
             path = path / "log.npz"
-        with np.load(path, allow_pickle=False) as z:
-            channels = {k[3:]: z[k] for k in z.files if k.startswith("ch/")}
-            return cls(time=z["time"], channels=channels, meta=json.loads(str(z["meta"])))
+        if not path.is_file():
+            raise ConfigError(f"{path}: no such log (a run directory holds log.npz)")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                files = set(z.files)
+                if not {"time", "meta"} <= files:
+                    raise ConfigError(f"{path}: not a lomanip log (no time or meta)")
+                channels = {k[3:]: z[k] for k in z.files if k.startswith("ch/")}
+                time, meta = z["time"], json.loads(str(z["meta"]))
+        except ConfigError:
+            raise
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as e:
+            raise ConfigError(f"{path}: not a readable lomanip log ({' '.join(str(e).split()) or type(e).__name__})") from e
+        if time.ndim != 1 or not isinstance(meta, dict):
+            raise ConfigError(f"{path}: not a lomanip log (malformed time or meta)")
+        for name, values in channels.items():
+            if values.ndim != 2 or values.shape[0] != time.size:
+                raise ConfigError(f"{path}: channel {name!r} has shape {values.shape}, expected ({time.size}, n)")
+        return cls(time=time, channels=channels, meta=meta)
+
+    def require(self, names, what: str, path: str | Path = "log") -> None:
+        """ConfigError unless the log has every channel of ``names`` (``what``: what needs them)."""
+        missing = [n for n in names if n not in self.channels]
+        if missing:
+            raise ConfigError(f"{path}: {what} needs the channels {missing}, which this "
+                              f"{self.meta.get('kind', 'unknown')} log does not have")
 
 
 def versions() -> dict:

@@ -71,8 +71,9 @@ def foot_slip(log: Log, min_force: float = 50.0) -> float:
 
 def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_points: np.ndarray,
                         final_midpoint: np.ndarray) -> dict:
-    """The metrics of the humanoid-loop issue. ``base_offset``: the base position relative to the feet midpoint in the
-    nominal posture (midpoint frame); ``final_midpoint``: the plan's final feet midpoint (x, y, yaw)."""
+    """Balance, tracking and timing metrics of a closed-loop run. ``base_offset``: the base position relative to the
+    feet midpoint in the nominal posture (midpoint frame); ``final_midpoint``: the plan's final feet midpoint (x, y,
+    yaw)."""
     base = log["est.base_pose"]
     settled = log.time >= min(0.5, log.time[-1])
     dcm_err = log["est.dcm"] - log["pg.dcm"]

@@ -10,9 +10,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from lomanip.config.schema import ConfigError  # noqa: E402
 from lomanip.logs import Log  # noqa: E402
+from lomanip.outputs import replace_file  # noqa: E402
 
 FEET = ("left", "right")
+# what each figure reads
+SUPPORT_CHANNELS = ("ref.contact_phase", "ref.left_foot_pose", "ref.right_foot_pose")
+PLAN_CHANNELS = SUPPORT_CHANNELS + ("ref.zmp_ref", "ref.ext_zmp_ref", "pg.zmp", "pg.com", "ref.left_hand_wrench",
+                                    "ref.right_hand_wrench")
+COMPARE_CHANNELS = SUPPORT_CHANNELS + ("ref.zmp_ref", "est.zmp", "est.com", "est.dcm", "pg.dcm")
+RUN_CHANNELS = COMPARE_CHANNELS + ("ref.ext_zmp_ref", "pg.com", "pg.zmp", "est.hand_wrenches", "ref.left_hand_wrench",
+                                   "ref.right_hand_wrench")
 
 
 def support_bounds(log: Log, prefix: str = "ref") -> tuple[np.ndarray, np.ndarray]:
@@ -60,17 +69,19 @@ def plot_plan(log: Log, path: str | Path, title: str = "") -> Path:
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    try:
+        return replace_file(lambda p: fig.savefig(p, dpi=110), path)
+    finally:
+        plt.close(fig)
 
 
 def _config_of(log: Log):
     from lomanip.config import load_scenario
 
-    return load_scenario(data=log.meta["config"]) if "config" in log.meta else None
+    config = log.meta.get("config")
+    if config is not None and not isinstance(config, str):
+        raise ConfigError("the log's meta.config is not YAML text")
+    return load_scenario(data=config) if config is not None else None
 
 
 def _support(ax, t, lo, hi, axis):
@@ -88,12 +99,12 @@ def _gamma_split_panel(ax, t, log: Log, ylabel: str, ncol: int = 1) -> None:
 
 
 def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    """Write the figure (whole or not at all) and close it."""
+    try:
+        fig.tight_layout()
+        return replace_file(lambda p: fig.savefig(p, dpi=100), path)
+    finally:
+        plt.close(fig)
 
 
 def plot_overview(log: Log, path, title: str = "") -> Path:
@@ -217,7 +228,7 @@ def plot_compare(logs: list[Log], labels: list[str], path, title: str = "") -> P
     for i, axis in enumerate("xy"):
         _support(axes[i], logs[0].time, lo, hi, i)
         axes[i].plot(logs[0].time, logs[0]["ref.zmp_ref"][:, i], "k--", lw=0.8, label="reference ZMP")
-    colors = ("tab:blue", "tab:red", "tab:green", "tab:purple")
+    colors = [plt.cm.tab10(i % 10) for i in range(len(logs))]
     for log, label, col in zip(logs, labels, colors):
         for i in range(2):
             axes[i].plot(log.time, log["est.zmp"][:, i], color=col, lw=0.5, alpha=0.8)
@@ -237,15 +248,29 @@ def plot_compare(logs: list[Log], labels: list[str], path, title: str = "") -> P
 
 
 def plot_run(run_dir) -> list[Path]:
-    """Every figure a saved run supports, written next to its log.npz; from the log alone."""
+    """Every figure a saved run (or plan) supports, written next to its log.npz; from the log alone."""
     run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ConfigError(f"{run_dir}: not a run directory" + (" (no such directory)" if not run_dir.exists() else ""))
     log = Log.load(run_dir)
+    where = run_dir / "log.npz"
     title = log.meta.get("description", "")
-    if log.meta.get("kind") == "planner":
+    kind = log.meta.get("kind")
+    if kind == "planner":
+        log.require(PLAN_CHANNELS, "the plan figure", where)
         return [plot_plan(log, run_dir / "plan.png", title)]
+    if kind != "closed_loop":
+        raise ConfigError(f"{where}: a {kind or 'unknown'} log; lomanip plot draws closed-loop runs and plans")
+    log.require(RUN_CHANNELS, "the run figures", where)
+    if log.time.size == 0:
+        raise ConfigError(f"{where}: holds no samples")
+    try:
+        cfg = _config_of(log)
+    except ConfigError as e:
+        raise ConfigError(f"{where}: its config: {e}") from e
     out = [plot_overview(log, run_dir / "overview.png", title)]
-    cfg = _config_of(log)
     if cfg is not None and cfg.analysis.disturbance_windows:
+        log.require(("st.gamma_error", "st.gamma_error_low", "st.gamma_error_high"), "the gamma split figure", where)
         out.append(plot_gamma_split(log, run_dir / "gamma_split.png", title))
     if "cart.pose" in log:
         out.append(plot_cart(log, run_dir / "cart.png", title, cfg))

@@ -19,7 +19,7 @@ def test_plan_demo_writes_log_and_png(tmp_path):
 
 def test_bad_set_fails_with_the_key(tmp_path, capsys):
     assert main(["plan", "plan_demo", "--out", str(tmp_path), "--set", "pg.kappa=2"]) == 2
-    assert "pg.kappa: must be 'model' or 'one'" in capsys.readouterr().err
+    assert "pg.kappa: must be one of ['model', 'one']" in capsys.readouterr().err
     assert not (tmp_path / "log.npz").exists()
 
 

@@ -45,7 +45,8 @@ class TickLogger(LeafSystem):
         self._count = k + 1
         discrete_state.get_mutable_vector(self._tick).get_mutable_value()[0] = k + 1
 
-    def data(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """(times, channels) recorded so far (copies)."""
-        n = self._count
+    def data(self, context=None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """(times, channels) recorded so far (copies): by the simulation of ``context`` (this system's context),
+        or by the most recent one."""
+        n = self._count if context is None else int(context.get_discrete_state(self._tick).GetAtIndex(0))
         return self._time[:n].copy(), {name: self._rows[:n, sl].copy() for name, sl in self._slices.items()}

@@ -1,0 +1,130 @@
+"""Where a command's files go, so that no run's data is lost or mixed with another's.
+
+A run (or a plan) writes into a fresh hidden directory beside its target and, when every file is written, replaces the
+target with it: a finished directory holds exactly that run's files, and a run that fails leaves the target as it
+was. The target is checked before anything is computed: it may be absent, an empty directory, or a previous lomanip
+output (a directory holding ``log.npz`` and ``config.yaml`` and no sub-directory); anything else is refused.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from lomanip.config.schema import ConfigError
+
+OUTPUT_MARKERS = ("log.npz", "config.yaml")
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def _writable_ancestor(path: Path, flag: str) -> None:
+    """The nearest existing ancestor of ``path`` must be a writable directory (the rest is created)."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ConfigError(f"{flag} {path}: {parent} is a file, not a directory")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise ConfigError(f"{flag} {path}: the directory {parent} is not writable")
+            return
+
+
+def is_output_dir(path: Path) -> bool:
+    """Whether ``path`` is a directory a lomanip command wrote (its files, no sub-directory)."""
+    entries = list(path.iterdir())
+    names = {e.name for e in entries}
+    return all(m in names for m in OUTPUT_MARKERS) and not any(e.is_dir() for e in entries)
+
+
+def check_output_dir(path: str | Path, flag: str = "--out") -> Path:
+    """``path`` as a target a run may replace; ConfigError (naming ``flag``) if it may not."""
+    path = Path(path)
+    if path.exists() or path.is_symlink():
+        if not path.is_dir() or path.is_symlink():
+            raise ConfigError(f"{flag} {path}: exists and is not a directory; choose another {flag}")
+        if any(path.iterdir()) and not is_output_dir(path):
+            raise ConfigError(f"{flag} {path}: a non-empty directory that is not a lomanip output (no "
+                              f"{' and '.join(OUTPUT_MARKERS)}, or sub-directories); choose another {flag} or empty it")
+        if not os.access(path.parent if str(path.parent) else Path("."), os.W_OK | os.X_OK):
+            raise ConfigError(f"{flag} {path}: its directory {path.parent} is not writable")
+        return path
+    _writable_ancestor(path, flag)
+    return path
+
+
+def check_output_file(path: str | Path, flag: str = "--out") -> Path:
+    """``path`` as a figure file a command may write (or replace)."""
+    path = Path(path)
+    if path.suffix.lower() not in FIGURE_SUFFIXES:
+        raise ConfigError(f"{flag} {path}: must end in one of {list(FIGURE_SUFFIXES)}")
+    if path.exists() and not path.is_file():
+        raise ConfigError(f"{flag} {path}: exists and is not a file")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise ConfigError(f"{flag} {path}: exists and is not writable")
+    _writable_ancestor(path, flag)
+    return path
+
+
+class OutputDir:
+    """Stage a command's files and put them in place at ``commit()``::
+
+        with OutputDir(target) as out:
+            log.save(out.path / "log.npz")
+            ...
+            out.commit()
+
+    Leaving the block without ``commit()`` (an exception) removes the staged files and leaves the target untouched.
+    """
+
+    def __init__(self, target: str | Path):
+        self.target = check_output_dir(target)
+        self.path: Path | None = None
+        self._committed = False
+
+    def __enter__(self) -> "OutputDir":
+        parent = self.target.absolute().parent
+        parent.mkdir(parents=True, exist_ok=True)
+        self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.partial-", dir=parent))
+        return self
+
+    def commit(self) -> Path:
+        """Replace the target with the staged directory (the previous output, if any, is removed)."""
+        target = self.target.absolute()
+        old = None
+        if target.exists():
+            check_output_dir(self.target)  # still replaceable (nothing else appeared there meanwhile)
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+            os.replace(target, old / "run")
+        os.replace(self.path, target)
+        os.chmod(target, 0o777 & ~_umask())
+        self._committed = True
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        return self.target
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if not self._committed and self.path is not None:
+            shutil.rmtree(self.path, ignore_errors=True)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def replace_file(write, path: str | Path) -> Path:
+    """``write(tmp_path)`` to a temporary file beside ``path``, then move it to ``path`` in one step."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path

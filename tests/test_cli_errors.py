@@ -1,0 +1,219 @@
+"""Bad input through the command line: every case exits 2 with one line on stderr that names the field or the file,
+prints no traceback, and creates or changes nothing on disk. An internal error says it is a bug and where its
+traceback went (exit 1)."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lomanip.cli import main
+
+STAND = ["run", "stand", "--quiet", "--no-plot"]
+BAD_YAML = {
+    "syntax.yaml": "duration: [1, 2\n",
+    "list.yaml": "- a\n- b\n",
+    "unknown.yaml": "description: x\nbogus: 1\n",
+    "illtyped.yaml": "pg: {horizon: fast}\n",
+    "scalar_for_list.yaml": "plan: {midpoint: 1}\n",
+    "inf_duration.yaml": "duration: .inf\n",
+    "nan_mass.yaml": "robot: {mass: .nan}\n",
+    "kind.yaml": "plan: {footsteps: {kind: hop}}\n",
+    "cart_one_waypoint.yaml": "cart: {enabled: true, waypoints: [[0, 0, 0, 0]]}\n",
+    "window.yaml": "analysis: {force_phases: [{name: a, start: 3, end: 2}]}\n",
+    "time_step.yaml": "sim: {time_step: 0.0015}\n",
+    "impedance.yaml": "hand_impedance: {mass: [1, 2, 3]}\n",
+    "damping.yaml": "damping: {cop_admittance: 1}\n",
+    "ik.yaml": "ik: {velocity_limit_scale: 0}\n",
+    "qp.yaml": "qp: {friction: -1}\n",
+    "st.yaml": "st: {k_p: .inf}\n",
+    "step_limit.yaml": "description: x\nplan: {footsteps: {kind: list, steps: [{foot: left, x: 0.4, y: 0.105}]}}\n",
+    "crossing.yaml": "description: x\nplan: {footsteps: {kind: list, steps: [{foot: left, x: 0.0, y: -0.2}]}}\n",
+    "lift.yaml": ("description: x\nplan:\n"
+                  "  left_hand: {contact: true, reference: {levels: [{time: 1, ramp: 1, force: [0, 0, 400]}]}}\n"
+                  "  right_hand: {contact: true, reference: {levels: [{time: 1, ramp: 1, force: [0, 0, 400]}]}}\n"),
+    "lift_disturbance.yaml": ("description: x\nplan:\n"
+                              "  left_hand: {contact: true, disturbance: {levels: [{time: 1, force: [0, 0, 700]}]}}\n"),
+    "load_body.yaml": "description: x\nsim: {loads: [{body: NOPE}]}\n",
+}
+
+# (id, argv, what the one line must name)
+CASES = [
+    # scenario files: syntax, types, ranges of every section, plan-time checks
+    ("yaml-syntax", ["run", "y/syntax.yaml"], "y/syntax.yaml: YAML syntax error at line 2"),
+    ("yaml-list", ["run", "y/list.yaml"], "must be a YAML mapping of fields"),
+    ("yaml-unknown-field", ["run", "y/unknown.yaml"], "bogus: unknown field"),
+    ("yaml-ill-typed", ["run", "y/illtyped.yaml"], "pg.horizon: expected a number, got 'fast'"),
+    ("yaml-scalar-for-list", ["plan", "y/scalar_for_list.yaml"], "plan.midpoint: expected a list of numbers"),
+    ("yaml-inf-duration", ["run", "y/inf_duration.yaml"], "duration: must be a finite number"),
+    ("yaml-nan-mass", ["run", "y/nan_mass.yaml"], "robot.mass: must be a finite number"),
+    ("yaml-footstep-kind", ["plan", "y/kind.yaml"], "plan.footsteps.kind: must be one of"),
+    ("yaml-cart-waypoints", ["run", "y/cart_one_waypoint.yaml"], "cart.waypoints: needs at least 2"),
+    ("yaml-analysis-window", ["run", "y/window.yaml"], "analysis.force_phases[0]: needs start < end"),
+    ("yaml-sim-time-step", ["run", "y/time_step.yaml"], "sim.time_step: must divide pg.dt"),
+    ("yaml-hand-impedance", ["run", "y/impedance.yaml"], "hand_impedance.mass: must be a list of 6 numbers"),
+    ("yaml-damping", ["run", "y/damping.yaml"], "damping.cop_admittance: must be a finite number in [0, 0.1]"),
+    ("yaml-ik", ["run", "y/ik.yaml"], "ik.velocity_limit_scale"),
+    ("yaml-qp", ["run", "y/qp.yaml"], "qp.friction"),
+    ("yaml-st", ["run", "y/st.yaml"], "st.k_p: must be a finite number"),
+    ("plan-step-limit", ["run", "y/step_limit.yaml"], "plan.footsteps.steps[0].x"),
+    ("plan-crossing-feet", ["plan", "y/crossing.yaml"], "plan.footsteps.steps[0].y"),
+    ("plan-kappa", ["run", "y/lift.yaml"], "plan.left_hand.reference, plan.right_hand.reference"),
+    ("plan-kappa-disturbance", ["run", "y/lift_disturbance.yaml"], "plan.left_hand.disturbance"),
+    ("plan-load-body", ["run", "y/load_body.yaml"], "sim.loads[0].body: no body 'NOPE'"),
+    ("plan-cart-too-fast", ["run", "cart_pushing", "--set", "cart.waypoints=[[2, 0.65, 0, 0], [3, 3, 0, 0]]"],
+     "cart.waypoints[1]: the cart moves too fast"),
+    ("plan-walk-crossing", ["plan", "walk", "--set", "plan.footsteps.segments=[[0, -0.5, 0]]"],
+     "plan.footsteps.segments[0]"),
+    ("plan-grasp-reach", ["plan", "cart_pushing", "--set", "cart.follow_distance=1.5"], "cart.follow_distance"),
+    ("yaml-missing", ["run", "y/nope.yaml"], "unknown scenario 'y/nope.yaml'"),
+    ("yaml-directory", ["run", "y/dir.yaml"], "y/dir.yaml: not a file"),
+    ("yaml-not-utf8", ["run", "y/binary.yaml"], "y/binary.yaml: cannot be read"),
+    ("scenario-unknown", ["run", "nope"], "unknown scenario 'nope'"),
+    # --set: one value, its field's type and range
+    ("set-inf-mass", [*STAND, "--set", "robot.mass=.inf"], "robot.mass: must be a finite number"),
+    ("set-inf-friction", [*STAND, "--set", "sim.floor_friction=.inf"], "sim.floor_friction"),
+    ("set-inf-step", [*STAND, "--set", "plan.footsteps.step_duration=.inf"], "plan.footsteps.step_duration"),
+    ("set-scalar-for-list", ["plan", "plan_demo", "--set", "plan.midpoint=1"], "plan.midpoint: expected a list"),
+    ("set-two-keys", [*STAND, "--set", "st.k_p=1.5, k_i: 7"], "st.k_p: expected a number"),
+    ("set-unknown-key", [*STAND, "--set", "pg.kapa=one"], "unknown key 'kapa' in pg"),
+    ("set-dt-zero", [*STAND, "--set", "pg.dt=0"], "pg.dt: must be a finite number in [0.0005, 0.05] s"),
+    ("set-contact", [*STAND, "--set", "sim.contact=soft"], "sim.contact: must be one of"),
+    ("set-cart-model", [*STAND, "--set", "cart.model=cart20"], "cart.model: must name a model file"),
+    ("set-model-path", [*STAND, "--set", "robot.model=../../etc/passwd"], "robot.model: must name a model file"),
+    ("set-no-equals", [*STAND, "--set", "pg.dt"], "expected KEY=VALUE"),
+    ("set-section", [*STAND, "--set", "st=3"], "--set st: is a section"),
+    ("set-index", ["run", "cart_pushing", "--set", "cart.regions[9].friction=0.2"], "cart.regions has 3 entries"),
+    ("set-integer", [*STAND, "--set", "plan.footsteps.num_steps=1.5"], "expected an integer"),
+    ("set-fall-height", [*STAND, "--set", "sim.fall_height=0"], "sim.fall_height"),
+    ("set-horizon", [*STAND, "--set", "pg.horizon=0.001"], "pg.horizon"),
+    ("set-time-step", [*STAND, "--set", "sim.time_step=1e-6"], "sim.time_step"),
+    ("set-ticks", [*STAND, "--set", "pg.dt=0.0005", "--set", "sim.time_step=0.0005", "--duration", "200"],
+     "controller ticks"),
+    ("set-force-scale", [*STAND, "--set", "plan.hand_force_scale=-1"], "plan.hand_force_scale"),
+    ("set-bool", [*STAND, "--set", "st.force_error_compensation=maybe"], "expected true or false"),
+    ("set-yaml", [*STAND, "--set", "st.k_p=[1"], "not one YAML value"),
+    ("duration-inf", [*STAND, "--duration", "inf"], "--duration inf: duration: must be a finite number"),
+    ("duration-huge", [*STAND, "--duration", "1e9"], "--duration 1e+09: duration"),
+    ("duration-negative", [*STAND, "--duration", "-1"], "duration: must be a finite number in (0, 600] s"),
+    ("duration-text", [*STAND, "--duration", "abc"], "--duration: invalid float value: 'abc'"),
+    ("command-unknown", ["frobnicate"], "invalid choice: 'frobnicate'"),
+    ("command-missing-arg", ["run"], "the following arguments are required: scenario"),
+    ("progress-and-quiet", ["run", "stand", "--progress", "--quiet"], "not allowed with argument"),
+    # outputs
+    ("out-existing-file", [*STAND, "--out", "afile.txt"], "--out afile.txt: exists and is not a directory"),
+    ("out-other-directory", [*STAND, "--out", "notarun"], "--out notarun: a non-empty directory that is not"),
+    ("out-under-file", [*STAND, "--out", "afile.txt/sub"], "afile.txt is a file"),
+    ("plan-out-existing-file", ["plan", "plan_demo", "--out", "afile.txt"], "--out afile.txt: exists and is not"),
+    ("diagram-out-file", ["diagram", "stand", "--out", "afile.txt"], "--out afile.txt: exists and is not a directory"),
+    ("diagram-depth", ["diagram", "stand", "--out", "dia", "--depth", "-1"], "--depth: must be in [0, 10]"),
+    # plot and compare
+    ("plot-missing", ["plot", "nowhere"], "nowhere: not a run directory (no such directory)"),
+    ("plot-file", ["plot", "afile.txt"], "afile.txt: not a run directory"),
+    ("plot-no-log", ["plot", "logs/empty"], "logs/empty/log.npz: no such log"),
+    ("plot-truncated", ["plot", "logs/truncated"], "logs/truncated/log.npz: not a readable lomanip log"),
+    ("plot-corrupt", ["plot", "logs/corrupt"], "logs/corrupt/log.npz: not a readable lomanip log"),
+    ("plot-foreign", ["plot", "logs/foreign"], "logs/foreign/log.npz: not a lomanip log"),
+    ("compare-labels", ["compare", "runs/ok", "runs/ok", "--labels", "a"], "--labels: 1 labels for 2 runs"),
+    ("compare-plan-log", ["compare", "runs/ok", "runs/plan", "--out", "c.png"], "runs/plan: lomanip compare needs"),
+    ("compare-missing", ["compare", "runs/ok", "nowhere", "--out", "c.png"], "nowhere: no such log"),
+    ("compare-out-dir", ["compare", "runs/ok", "runs/ok", "--out", "notarun"], "--out notarun: must end in"),
+    ("compare-out-suffix", ["compare", "runs/ok", "runs/ok", "--out", "c.txt"], "--out c.txt: must end in one of"),
+    ("compare-out-is-dir", ["compare", "runs/ok", "runs/ok", "--out", "adir.png"], "adir.png: exists and is not a file"),
+]
+
+
+def _snapshot(root: Path) -> dict:
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for name in dirnames + filenames:
+            p = Path(dirpath) / name
+            st = p.lstat()
+            out[str(p.relative_to(root))] = (p.is_dir(), st.st_size, st.st_mtime_ns)
+    return out
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    """A directory with a short run, a plan, bad scenario files, bad logs and things that are not outputs."""
+    root = tmp_path_factory.mktemp("cli")
+    cwd = os.getcwd()
+    os.chdir(root)
+    try:
+        assert main(["run", "stand", "--duration", "0.2", "--out", "runs/ok", "--quiet", "--no-plot"]) == 0
+        assert main(["plan", "plan_demo", "--duration", "0.5", "--out", "runs/plan"]) == 0
+    finally:
+        os.chdir(cwd)
+    (root / "y").mkdir()
+    for name, text in BAD_YAML.items():
+        (root / "y" / name).write_text(text)
+    (root / "y" / "dir.yaml").mkdir()
+    (root / "y" / "binary.yaml").write_bytes(b"duration: \xff\xfe\n")
+    (root / "afile.txt").write_text("not a run\n")
+    (root / "notarun").mkdir()
+    (root / "notarun" / "notes.txt").write_text("mine\n")
+    (root / "adir.png").mkdir()
+    for name in ("empty", "truncated", "corrupt", "foreign"):
+        (root / "logs" / name).mkdir(parents=True)
+    good = (root / "runs" / "ok" / "log.npz").read_bytes()
+    (root / "logs" / "truncated" / "log.npz").write_bytes(good[: len(good) // 2])
+    (root / "logs" / "corrupt" / "log.npz").write_bytes(os.urandom(4096))
+    import numpy as np
+
+    np.savez(root / "logs" / "foreign" / "log.npz", a=np.zeros(3))
+    return root
+
+
+def test_there_are_at_least_forty_distinct_cases():
+    assert len({c[0] for c in CASES}) == len(CASES) >= 40
+    assert len({tuple(c[1]) for c in CASES}) == len(CASES)
+
+
+@pytest.mark.parametrize("argv,names", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_exits_2_with_one_line_and_touches_nothing(workdir, argv, names, capfd, monkeypatch):
+    monkeypatch.chdir(workdir)
+    before = _snapshot(workdir)
+    rc = main(argv)
+    out, err = capfd.readouterr()
+    assert rc == 2, (rc, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("lomanip: error: "), err
+    assert names in lines[0], lines[0]
+    assert "Traceback" not in out + err
+    assert _snapshot(workdir) == before
+
+
+@pytest.mark.parametrize("argv,names", [
+    (["run", "stand", "--set", "robot.mass=.inf"], "robot.mass"),
+    (["plot", "logs/corrupt"], "logs/corrupt/log.npz"),
+    (["run", "y/syntax.yaml"], "y/syntax.yaml"),
+])
+def test_the_installed_command_answers_in_one_line(workdir, argv, names):
+    """The same contract from a new process (the console entry point), where nothing catches a traceback for us."""
+    before = _snapshot(workdir)
+    proc = subprocess.run([sys.executable, "-m", "lomanip.cli", *argv], cwd=workdir, capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("lomanip: error: ") and names in lines[0], proc.stderr
+    assert _snapshot(workdir) == before
+
+
+def test_an_internal_error_says_it_is_a_bug_and_keeps_the_traceback(monkeypatch, capfd):
+    import lomanip.config.scenario
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("something inside broke")
+
+    monkeypatch.setattr(lomanip.config.scenario, "load_scenario", broken)
+    assert main(["list"]) == 1
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "internal error (a bug" in err[0] and "something inside broke" in err[0], err
+    path = Path(err[0].rsplit("the traceback is in ", 1)[1])
+    try:
+        text = path.read_text()
+        assert "Traceback" in text and "something inside broke" in text
+    finally:
+        path.unlink()

@@ -15,9 +15,9 @@ sum_{j>=N_h} (A_cl^T)^(j-1) C^T Q is summed in closed form into the last gain,
 
     K_ff[N_h] = W (A_cl^T)^(N_h-1) (I - A_cl^T)^-1 C^T Q.
 
-With that choice u[k] is the exact minimiser of (11) for a reference held constant after the window (tested against a
-brute-force least-squares solution). The gains depend only on dt, omega, Q and R (and N_h), never on the external
-forces: those live in the ext-ZMP reference (9).
+With that choice u[k] is the exact minimiser of (11) for a reference held constant after the window
+(test_preview_law_is_the_optimum_of_the_cost checks it against a brute-force least-squares solution). The gains
+depend only on dt, omega, Q and R (and N_h), never on the external forces: those live in the ext-ZMP reference (9).
 """
 
 from __future__ import annotations

@@ -24,12 +24,12 @@ def rotation_rpy(rpy) -> np.ndarray:
 
 
 def clamp(x, lo, hi) -> np.ndarray:
-    """Elementwise min(max(x, lo), hi) (np.clip's Python wrapper costs ~4 us per call; this ~1.5 us)."""
+    """Elementwise min(max(x, lo), hi) (cheaper per call than np.clip's Python wrapper)."""
     return np.minimum(np.maximum(x, lo), hi)
 
 
 def cross3(a, b) -> np.ndarray:
-    """Cross product of two 3-vectors (np.cross costs ~10 us per call)."""
+    """Cross product of two 3-vectors (cheaper per call than the general np.cross)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
@@ -84,7 +84,7 @@ def rotation_log(R: np.ndarray) -> np.ndarray:
 
 def orientation_error(rpy, R: np.ndarray) -> np.ndarray:
     """Rotation vector of R_t R^T with R_t = rotation_rpy(rpy): the world-frame rotation taking R to the target
-    (what ``rotation_log(rotation_rpy(rpy) @ R.T)`` gives, in float arithmetic: a few microseconds)."""
+    (what ``rotation_log(rotation_rpy(rpy) @ R.T)`` gives, in float arithmetic without numpy's per-call overhead)."""
     t = _rpy_entries(rpy)
     m = R.tolist()
     e = [t[i][0] * m[j][0] + t[i][1] * m[j][1] + t[i][2] * m[j][2] for i in range(3) for j in range(3)]

@@ -25,9 +25,8 @@ pd_gains:
   L_WRIST_R: [2000.0, 20.0]
   L_WRIST_Y: [2000.0, 20.0]
 # actuator effort limits [N m]. The URDF gives every joint 100 N m (neck and fingers alike: a placeholder, not a
-# spec). Legs and waist get 200 N m here: measured with the limits lifted, the scaled test case 2 needs up to 116 N m
-# at the hip pitch and 100 N m at the waist pitch in its push-down phase (at 100 N m the robot falls there), and cart
-# pushing at friction 0.5 needs 115 N m at the knee. Joints not listed keep the URDF's value.
+# spec). Legs and waist get 200 N m here: test case 2's push-down phase loads the hip and waist pitch to about 100 N m
+# and cart pushing at friction 0.5 the knee beyond it. Joints not listed keep the URDF's value.
 effort_limits:
   R_HIP_P: 200.0
   R_HIP_R: 200.0

@@ -1,4 +1,4 @@
-"""Cart pushing (issue 6 acceptance): the three scenarios and the unexpected-friction variant in closed loop."""
+"""Cart pushing in closed loop: the three scenarios and the unexpected-friction variant."""
 
 import json
 
@@ -15,7 +15,7 @@ MAIN_JOB_FILES = ("log.npz", "config.yaml", "metrics.json", "overview.png", "car
 
 @pytest.fixture(scope="module")
 def main_job(tmp_path_factory):
-    """The README's main job, as a new user runs it: ``lomanip run cart_pushing`` (here into a temporary directory)."""
+    """The main job as a new user runs it: ``lomanip run cart_pushing`` (here into a temporary directory)."""
     out = tmp_path_factory.mktemp("cart_pushing")
     assert main(["run", "cart_pushing", "--out", str(out), "--quiet"]) == 0
     return out

@@ -1,5 +1,5 @@
 """Cart pushing across a sticky region (friction 0.60 where the controller expects 0.10): the force-error
-compensation is what keeps the robot up, the case the issue's "compensation off: falls" criterion describes."""
+compensation is what keeps the robot up; without it the robot falls there."""
 
 import numpy as np
 import pytest

@@ -38,8 +38,8 @@ def completed_windows(runs) -> list[str]:
 
 
 def test_compensation_reduces_zmp_error(runs):
-    """Issue 5: ZMP error >= 2x at 10 s and larger at 2 and 5 s, or the uncompensated run falls; when it falls, the
-    windows it completed must show a larger ZMP error."""
+    """Without compensation the ZMP error is >= 2x the full method's in the 10 s window and larger in the 2 s and 5 s
+    ones, or the run falls; when it falls, the windows it completed must show a larger ZMP error."""
     if runs["off"][1]["fell"]:
         for p in completed_windows(runs):
             assert window(runs, "off", p)["zmp_err_rms"] > window(runs, "on", p)["zmp_err_rms"], p
@@ -50,7 +50,7 @@ def test_compensation_reduces_zmp_error(runs):
 
 
 def test_compensation_reduces_com_error(runs):
-    """Issue 5: without compensation com_err_rms >= 2.5x the full method's at every period, or the uncompensated run
+    """Without compensation com_err_rms is >= 2.5x the full method's at every period, or the uncompensated run
     falls (its steady ZMP offset is several times the disturbance with the paper's gains). When it falls, the CoM
     error of every window it completed must already exceed the full method's."""
     if runs["off"][1]["fell"]:

@@ -72,8 +72,8 @@ def test_step_response_is_the_specified_second_order_system_behind_the_wrench_fi
         y.append(command(sys, sim)[0] - ref[0])
     y = np.array(y)
     final = Kf * e / K
-    # within 1 % of the continuous model (measured 0.3 %: the 2 ms discretisation); a wrench filter of 0.02 s
-    # instead of 0.05 s would be off by 2.6 %
+    # within 1 % of the continuous model (the 2 ms discretisation is the difference): tight enough that a wrench
+    # filter of 0.02 s instead of 0.05 s fails it
     assert np.max(np.abs(y - e * y_model)) < 0.01 * final
     # overdamped (zeta = D / 2 sqrt(K M) = 5): no overshoot; 63 % of the way after roughly D / K + T s
     assert y.max() <= final * (1 + 1e-6)

@@ -1,4 +1,4 @@
-"""Closed loop on the simulated JVRC-1: stand, push, step in place, walk (the humanoid-loop issue's acceptance)."""
+"""Closed loop on the simulated JVRC-1: stand, push, step in place, walk."""
 
 import numpy as np
 import pytest

@@ -199,7 +199,7 @@ def test_net_wrench_without_hand_forces():
 def test_net_wrench_saturates_a_vanishing_measured_kappa():
     """Hands carrying (almost) the robot's weight drive kappa^a to 0, where (4) divides by nothing: the block uses
     KAPPA_MIN instead and stays finite, with the CoM acceleration of kappa = KAPPA_MIN."""
-    from lomanip.systems.stabilizer import KAPPA_MIN
+    from lomanip.dynamics import KAPPA_MIN
 
     com = np.array([0.0, 0.0, H])
     sys = NetFootWrench(M, W)
@@ -259,8 +259,8 @@ def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
 
 def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
     """The measured wrenches are low-passed (0.05 s) before gamma^a is formed; the PG's gamma^d, kappa^d go through
-    the same filter, so hands that follow a planned ramp exactly give gamma_bar = 0 (gamma^d raw would read an error
-    of about -T dgamma^d/dt: 5.9 mm here)."""
+    the same filter, so hands that follow a planned ramp exactly give gamma_bar = 0 (with gamma^d unfiltered the
+    filter's lag would read as an error of about -T dgamma^d/dt)."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LogVectorOutput, TrajectorySource
@@ -299,7 +299,7 @@ def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
     gamma = gam_log.FindLog(ctx).data()
     # the load is real: gamma^a_x moves by 2 (0.9 x 30 + 0.3 x 40) / (M g) = 12.7 cm over the 1 s ramp
     assert abs(gamma[0, -1] - kg[-1][1][0]) < 1e-9 and abs(kg[-1][1][0]) > 0.12
-    assert np.abs(err).max() < 1e-6, np.abs(err).max()  # (with gamma^d unfiltered: 5.9 mm)
+    assert np.abs(err).max() < 1e-6, np.abs(err).max()  # both sides lag alike: no error during the ramp
 
 
 # ------------------------------------------------------------------------------------------ subsystems alone

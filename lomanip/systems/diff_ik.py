@@ -15,9 +15,10 @@ The ``DifferentialIK`` LeafSystem keeps the control robot's configuration as dis
 positions and velocities to the plant's desired-state port (actuator order), and (``IkConfig.torque_feedforward``) the
 joint servo's feed-forward torque for the plant's actuation port: the static torques -(tau_g + sum_c J_c^T W_c) of the
 control robot's configuration under gravity, the QP's foot wrenches on the feet in contact and the (filtered) measured
-hand wrenches. With PD alone the joints yield under load by torque / Kp (at Kp 1e4 N m/rad a stance knee sags about
-9 mrad, a few mm of CoM); the feed-forward makes the servo hold the IK's posture under the planned loads, as the
-paper's stiff position-controlled robot does, without the stiffer gains that make touchdowns harder.
+hand wrenches. With PD alone the joints yield under load by torque / Kp (at the default Kp of 1e4 N m/rad a loaded
+stance knee sags by milliradians, millimetres of CoM); the feed-forward makes the servo hold the IK's posture under
+the planned loads, as the paper's stiff position-controlled robot does, without the stiffer gains that make
+touchdowns harder.
 
 Anchoring: the control robot is integrated open loop, while the real robot stands where its stance feet landed. The
 offset delta (xy; z is not anchored: it would follow the soles' contact penetration; low-passed with
@@ -40,7 +41,7 @@ from scipy.linalg.lapack import dposv
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from lomanip.config import IkConfig
+from lomanip.config.controller import IkConfig
 from lomanip.dcm_control import low_pass_gain
 from lomanip.robot import FEET, HANDS, Jvrc
 from lomanip.spatial import clamp, orientation_error
@@ -172,7 +173,7 @@ class WholeBodyIK:
     def com_jacobian(self) -> np.ndarray:
         """3 x nv Jacobian of the CoM velocity in world. The mass matrix rows of the floating base's translational
         velocity (v[3:6], in world) are the total linear momentum's: M J_com. Exact, and the composite-body mass
-        matrix costs half of Drake's body-by-body CalcJacobianCenterOfMassTranslationalVelocity here."""
+        matrix is cheaper than Drake's body-by-body CalcJacobianCenterOfMassTranslationalVelocity."""
         return self.plant.CalcMassMatrix(self.ctx)[3:6] * self._inv_mass
 
     def com(self) -> np.ndarray:
@@ -273,7 +274,7 @@ class WholeBodyIK:
         desired state sent with it)."""
         J = self._J
         # gravity: tau_g = sum_i J_i^T m_i g = M J_com^T g, J_com being the solve's rows 0..2 (exact, and free here:
-        # Drake's CalcGravityGeneralizedForces costs 20 us per tick)
+        # no separate CalcGravityGeneralizedForces evaluation per tick)
         gen = J[0:3].T @ self._weight
         gen += J[3:15].T @ foot_wrenches.ravel() + J[15:27].T @ hand_wrenches.ravel()
         return -gen

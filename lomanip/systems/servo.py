@@ -5,11 +5,11 @@ the control robot at the *end* of its tick and their velocities v. The plant (ti
 with the desired state it reads at the start of each of its steps, and Drake's discrete solver applies the PD law at
 the step's end (implicitly). Held as they are, the targets are then alternately one plant step late (the step that
 starts on a tick boundary still reads the previous tick's q, the configuration of that very instant) and on time (the
-next step reads the new q): a PD torque that alternates by Kp v h from one plant step to the next. Walking, this ripple
-of the foot forces (about +-4 N of the horizontal force) aliased into the F/T readings the controller samples once per
-tick — always on the same phase of the ripple — and biased the measured ZMP 3-5 mm forward (test in
-tests/test_servo.py; README). Real servo amplifiers interpolate their targets between controller updates; so does
-this block: the target of the plant step starting at t is the held q moved along the held v to the end of that step,
+next step reads the new q): a PD torque that alternates by Kp v h from one plant step to the next. The controller
+samples the F/T readings once per tick, always on the same phase of that ripple of the foot forces, so while walking
+the ripple aliases into a forward bias of the measured ZMP (tests/test_servo.py measures both, with and without this
+block). Real servo amplifiers interpolate their targets between controller updates; so does this block: the target
+of the plant step starting at t is the held q moved along the held v to the end of that step,
 
     q_d = q + v (t + h - T),   v_d = v,
 

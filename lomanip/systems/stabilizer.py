@@ -27,17 +27,16 @@ world origin, force), ``gamma_measured`` 2, ``kappa_measured`` 1, ``gamma_error`
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Demultiplexer, DiscreteDerivative, Multiplexer
 
 from lomanip import dcm_control as dc
-from lomanip.config import StConfig, validate_st
-from lomanip.dynamics import unpack_hand_wrenches, zmp_scale_offset_arrays
+from lomanip.config.controller import StConfig
+from lomanip.dynamics import KAPPA_MIN, unpack_hand_wrenches, zmp_scale_offset_arrays
 from lomanip.spatial import clamp
 from lomanip.systems.bundle import BundleTaps, declare_bundle
 from lomanip.systems.filters import DiscreteLowPass
 
-KAPPA_MIN = 0.05  # measured kappa is saturated here before dividing by it (eq. 3d's model ends at kappa = 0)
 
 
 class ForceErrorFilter(LeafSystem):
@@ -45,8 +44,9 @@ class ForceErrorFilter(LeafSystem):
 
     The paper takes kappa^a = kappa^d for (14); its gamma_bar = gamma^a - gamma^d then depends on where the world
     origin is (gamma holds -p_x f_z / zeta). We keep the first-order kappa error at the desired ZMP,
-    gamma_bar^a = (gamma^a - gamma^d) - (kappa^a - kappa^d) z^d, which is the same offset expressed about z^d: the
-    split is the same 2 m from the origin as at it (exact for the paper's case kappa^a = kappa^d)."""
+    gamma_bar^a = (gamma^a - gamma^d) - (kappa^a - kappa^d) z^d, the same offset expressed about z^d: it does not
+    depend on the world origin (test_force_error_does_not_depend_on_the_world_origin) and is the paper's when
+    kappa^a = kappa^d."""
 
     SIZES = {"gamma_measured": 2, "kappa_measured": 1, "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2,
              "gamma_error_low_unclamped": 2}
@@ -119,7 +119,7 @@ class DcmFeedback(LeafSystem):
 
     def __init__(self, st: StConfig, dt: float, omega: float):
         super().__init__()
-        validate_st(st)
+        st.validate("st")
         self.st = st
         self._dt, self._omega = dt, omega
         self._in = {name: self.DeclareVectorInputPort(name, n) for name, n in self.INPUTS.items()}
@@ -207,7 +207,7 @@ class NetFootWrench(LeafSystem):
 class DcmStabilizer(Diagram):
     def __init__(self, st: StConfig, dt: float, mass: float, omega: float):
         super().__init__()
-        validate_st(st)
+        st.validate("st")
         self.st = st
         b = DiagramBuilder()
         hand = b.AddNamedSystem("hand_filter", DiscreteLowPass(18, dt, st.hand_wrench_filter_period))

@@ -16,7 +16,7 @@ import numpy as np
 
 from lomanip.config.models import CartModel
 from lomanip.config.objects import CartConfig
-from lomanip.config.scenario import load_model
+from lomanip.config.loading import load_model
 from lomanip.object_plan import region_friction
 
 

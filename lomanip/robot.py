@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from lomanip.config.models import RobotModel
-from lomanip.config.scenario import load_model
+from lomanip.config.loading import load_model
 
 FINGER_KEYS = ("THUMB", "INDEX", "LITTLE")
 FEET = ("left", "right")

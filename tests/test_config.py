@@ -7,7 +7,8 @@ import pytest
 
 from lomanip.config import DIAGRAMS_DIR, ConfigError, load_scenario, resolve_scenario_path
 from lomanip.config.models import CartModel, RobotModel
-from lomanip.config.scenario import ScenarioConfig, load_model
+from lomanip.config.loading import load_model
+from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import Range, undeclared_numeric_fields
 from lomanip.footsteps import SWING_PROFILES
 from lomanip.overrides import apply_overrides

@@ -1,7 +1,8 @@
 """Dataclass schemas for everything a YAML file can say, split by owner, each section validating itself.
 
 - ``schema``: ConfigError, the field helpers that carry ranges, ``Section.validate``;
-- ``scenario``: ScenarioConfig (the top level of diagrams/*.yaml), loading, dumping, scenario names;
+- ``scenario``: ScenarioConfig (the top level of diagrams/*.yaml), dumping, scenario names;
+- ``loading``: YAML files into the schemas, validated;
 - ``plan``: the feet midpoint, footsteps, hand tasks and wrench profiles;
 - ``objects``: the pushed cart;
 - ``controller``: the blocks' sections (pg, st, qp, damping, hand_impedance, ik);
@@ -19,8 +20,9 @@ from lomanip.config.objects import CartConfig, FloorRegionConfig, FrictionChange
 from lomanip.config.paths import DIAGRAMS_DIR, MODELS_DIR, REPO_ROOT
 from lomanip.config.plan import (FootstepEntryConfig, FootstepsConfig, HandConfig, PlanConfig, StepLimitsConfig,
                                      WrenchLevelConfig, WrenchProfileConfig, WrenchSinusoidConfig)
-from lomanip.config.scenario import (AnalysisConfig, ScenarioConfig, WindowConfig, dump_scenario, load_model,
-                                         load_scenario, load_typed, resolve_scenario_path, scenario_names, validate)
+from lomanip.config.loading import load_model, load_typed
+from lomanip.config.scenario import (AnalysisConfig, ScenarioConfig, WindowConfig, dump_scenario, load_scenario,
+                                     resolve_scenario_path, scenario_names, validate)
 from lomanip.config.schema import ConfigError
 from lomanip.config.sim import BodyLoadConfig, SimConfig
 

@@ -1,8 +1,4 @@
-"""A scenario: the top-level schema of diagrams/*.yaml, its cross-section rules, and loading, dumping and naming.
-
-Files are loaded with ``pydrake.common.yaml.yaml_load_typed`` (an unknown or ill-typed field is an error), then every
-section validates itself (``Section.validate``); every failure is a ``ConfigError`` naming the file and the field.
-"""
+"""A scenario: the top-level schema of diagrams/*.yaml, its cross-section rules, and loading, dumping and naming."""
 
 
 from dataclasses import dataclass, field
@@ -12,9 +8,10 @@ from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, I
                                            WrenchQpConfig)
 from lomanip.config.models import RobotConfig
 from lomanip.config.objects import CartConfig
-from lomanip.config.paths import DIAGRAMS_DIR, MODELS_DIR
+from lomanip.config.paths import DIAGRAMS_DIR
 from lomanip.config.plan import T_MAX, PlanConfig
-from lomanip.config.schema import ConfigError, Section, num, require, section_data, sections
+from lomanip.config.loading import load_typed
+from lomanip.config.schema import ConfigError, Section, num, require, sections
 from lomanip.config.sim import SimConfig
 
 DURATION_MAX = 600.0  # s of simulated time
@@ -83,62 +80,9 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
 
 
 # ---------------------------------------------------------------------------------------------------- loading
-LOAD_ERRORS = (RuntimeError, ValueError, TypeError, KeyError, AttributeError, IndexError, UnicodeDecodeError)
-
-
-def load_typed(schema, path: str | Path | None = None, data: str | None = None, name: str | None = None):
-    """``yaml_load_typed`` of a file (or a YAML string) into ``schema``, validated; every failure is a ConfigError
-    that names the file (as ``name``, default its path)."""
-    import yaml
-    from pydrake.common.yaml import yaml_load_typed
-
-    where = f"{name or path}: " if (name or path) is not None else ""
-    if path is not None:
-        p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"{path}: no such file" if not p.exists() else f"{path}: not a file")
-        try:
-            data = p.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            raise ConfigError(f"{path}: cannot be read ({e})") from e
-    try:
-        parsed = yaml.safe_load(data)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(e, "problem", None) or type(e).__name__
-        raise ConfigError(f"{where}YAML syntax error{at}: {problem}") from e
-    if parsed is None:
-        parsed, data = {}, "{}"
-    if not isinstance(parsed, dict):
-        raise ConfigError(f"{where}must be a YAML mapping of fields, got a {type(parsed).__name__}")
-    try:
-        section_data(schema, parsed)
-    except ConfigError as e:
-        raise ConfigError(f"{where}{e}") from e
-    try:
-        obj = yaml_load_typed(schema=schema, data=data)
-    except LOAD_ERRORS as e:
-        raise ConfigError(f"{where}{_load_message(e)}") from e
-    try:
-        return obj.validate()
-    except ConfigError as e:
-        raise ConfigError(f"{where}{e}") from e
-
-
-def _load_message(e: Exception) -> str:
-    text = " ".join(str(e).split())
-    return text if len(text) <= 300 else text[:297] + "..."
-
-
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> ScenarioConfig:
     """Load and validate a scenario from a YAML file (or a YAML string)."""
     return load_typed(ScenarioConfig, path, data)
-
-
-def load_model(schema, name: str):
-    """models/<name>.yaml into ``schema``, validated."""
-    return load_typed(schema, MODELS_DIR / f"{name}.yaml", name=f"models/{name}.yaml")
 
 
 def resolve_scenario_path(name_or_path: str) -> Path:

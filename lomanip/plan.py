@@ -19,8 +19,9 @@ from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError
 from lomanip.footsteps import (FEET, Footstep, FootstepPlan, FootstepPlanError, StepLimits, feet_from_midpoint,
                                step_in_place, walk)
-from lomanip.object_plan import CartTrajectory, cart_footsteps, cart_hand_forces, cart_hand_poses
+from lomanip.objects.planning import compose_poses, planar_to_pose, walking_frame
 from lomanip.profiles import Level, Sinusoid, WrenchProfile
+from lomanip.spatial import rotation_rpy
 
 HANDS = ("left", "right")
 
@@ -40,76 +41,66 @@ def wrench_profile(cfg: WrenchProfileConfig, scale: float = 1.0) -> WrenchProfil
 
 
 @dataclass
-class CartPlan:
-    """What the object-driven references need: the cart trajectory, its model and the grippers' orientations in
-    the cart frame at the grasp."""
+class ObjectPlan:
+    """What the reference plan needs of the manipulated object: the object (lomanip.objects) and, for each hand that
+    holds it, the gripper's orientation in the object frame at the grasp."""
 
-    trajectory: CartTrajectory
-    model: object
-    grasp_rotations: list
+    obj: object
+    grasp_rotations: dict
 
 
-def footstep_plan(cfg: ScenarioConfig, cart: CartPlan | None = None) -> FootstepPlan:
-    """The FootstepPlan a scenario's ``plan.footsteps`` describes (following the cart when there is one), with its
+def footstep_plan(cfg: ScenarioConfig, obj: ObjectPlan | None = None) -> FootstepPlan:
+    """The FootstepPlan of the scenario: the object's (one the robot follows) or ``plan.footsteps``, with its
     swing-foot shape. A plan the step limits forbid is a ConfigError naming the YAML field that asks for it."""
     fs = cfg.plan.footsteps
     try:
-        plan = _footsteps(cfg, cart)
+        plan = _object_footsteps(cfg, obj, step_limits(cfg)) or _footsteps(cfg)
     except FootstepPlanError as e:
-        raise ConfigError(f"{_footstep_error_path(cfg, cart, e)}: {e}") from e
+        raise ConfigError(f"{_footstep_error_path(cfg, obj, e)}: {e}") from e
     return dataclasses.replace(plan, swing_window=tuple(fs.swing_window), swing_profile=fs.swing_profile)
+
+
+def step_limits(cfg: ScenarioConfig) -> StepLimits:
+    lim = cfg.plan.footsteps.limits
+    return StepLimits(max_forward=lim.max_forward, max_lateral=lim.max_lateral, max_yaw=math.radians(lim.max_yaw_deg),
+                      nominal_width=lim.nominal_width, min_width=lim.min_width)
+
+
+def _object_footsteps(cfg: ScenarioConfig, obj: ObjectPlan | None, limits: StepLimits) -> FootstepPlan | None:
+    return obj.obj.footsteps(limits) if obj is not None else None
 
 
 _STEP_FIELD = {"forward": ".x", "lateral": ".y", "width": ".y", "yaw": ".yaw_deg", "step": ""}
 _LIMIT = {"forward": "max_forward", "lateral": "max_lateral", "width": "min_width", "yaw": "max_yaw_deg"}
 
 
-def _footstep_error_path(cfg: ScenarioConfig, cart: CartPlan | None, e: FootstepPlanError) -> str:
+def _footstep_error_path(cfg: ScenarioConfig, obj: ObjectPlan | None, e: FootstepPlanError) -> str:
     """The YAML path of what makes footstep ``e.step`` break the limits, and the limit it breaks."""
     fs = cfg.plan.footsteps
     limit = f" (limit plan.footsteps.limits.{_LIMIT[e.quantity]})" if e.quantity in _LIMIT else ""
     if e.step is None:
         return "plan.footsteps.limits"
-    if cart is not None:
-        # the step lands the feet behind the cart as it will be at the step's end: the waypoint reached then
-        step = _footsteps_unchecked(cfg, cart)[e.step]
-        times = cart.trajectory.waypoints[:, 0]
-        k = int(min(np.searchsorted(times, step.end - 1e-9), len(times) - 1))
-        return f"cart.waypoints[{max(k, 1)}]: the cart moves too fast for the feet to follow{limit}"
+    loose = StepLimits(max_forward=1e9, max_lateral=1e9, max_yaw=1e9, nominal_width=fs.limits.nominal_width,
+                       min_width=-1e9)
+    following = _object_footsteps(cfg, obj, loose)
+    if following is not None:
+        # the step lands the feet behind the object as it will be at the step's end
+        return f"{obj.obj.footstep_error_field(following.steps[e.step].end)}{limit}"
     if fs.kind == "list":
         return f"plan.footsteps.steps[{e.step}]{_STEP_FIELD[e.quantity]}{limit}"
     if fs.kind == "walk":
         for j in range(len(fs.segments)):  # the first segment whose steps break the limits
             try:
                 _footsteps(dataclasses.replace(cfg, plan=dataclasses.replace(
-                    cfg.plan, footsteps=dataclasses.replace(fs, segments=fs.segments[: j + 1]))), None)
+                    cfg.plan, footsteps=dataclasses.replace(fs, segments=fs.segments[: j + 1]))))
             except FootstepPlanError:
                 return f"plan.footsteps.segments[{j}]{limit}"
     return f"plan.footsteps{limit}"
 
 
-def _footsteps_unchecked(cfg: ScenarioConfig, cart: CartPlan) -> list[Footstep]:
-    """The cart-following steps without the limits (to find which one breaks them)."""
-    loose = StepLimits(max_forward=1e9, max_lateral=1e9, max_yaw=1e9, nominal_width=cfg.plan.footsteps.limits.nominal_width,
-                       min_width=-1e9)
+def _footsteps(cfg: ScenarioConfig) -> FootstepPlan:
     fs = cfg.plan.footsteps
-    return cart_footsteps(cart.trajectory, cfg.cart.follow_distance, fs.start_time, fs.step_duration,
-                          fs.double_support_ratio, fs.swing_height, loose, fs.zmp_inward_offset).steps
-
-
-def _footsteps(cfg: ScenarioConfig, cart: CartPlan | None) -> FootstepPlan:
-    fs = cfg.plan.footsteps
-    lim = fs.limits
-    limits = StepLimits(
-        max_forward=lim.max_forward,
-        max_lateral=lim.max_lateral,
-        max_yaw=math.radians(lim.max_yaw_deg),
-        nominal_width=lim.nominal_width,
-        min_width=lim.min_width,
-    )
-    if cart is not None:
-        return cart_footsteps(cart.trajectory, cfg.cart.follow_distance, fs.start_time, fs.step_duration,
-                              fs.double_support_ratio, fs.swing_height, limits, fs.zmp_inward_offset)
+    limits = step_limits(cfg)
     mid = np.array([cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2])])
     common = dict(
         duration=fs.step_duration,
@@ -149,7 +140,8 @@ class ReferencePlan:
     Arrays: ``zmp`` (N, 2) the foot reference ZMP; ``kappa`` (N,), ``gamma`` (N, 2) from the planned hand wrenches
     (eqs. 3d-3f, ddc_z = 0, ZMP on the floor); ``ext_zmp`` (N, 2) = kappa zmp - gamma (eq. 9); ``feet[foot]`` with
     ``pose`` (N, 6 xyz-rpy of the sole frame), ``velocity`` (N, 6), ``contact`` (N,); ``hands[hand]`` with ``pose``
-    (N, 6), ``force`` (N, 3), ``moment`` (N, 3) planned wrench acting on the robot in world, ``contact`` (N,).
+    (N, 6), ``force`` (N, 3), ``moment`` (N, 3) planned wrench acting on the robot in world, ``contact`` (N,);
+    ``object_pose`` (N, 6) the manipulated object's planned pose.
     """
 
     dt: float
@@ -165,6 +157,7 @@ class ReferencePlan:
     feet: dict
     hands: dict
     horizon_steps: int
+    object_pose: np.ndarray | None = None  # (N, 6) the object's planned pose, when there is one
 
     @property
     def num_samples(self) -> int:
@@ -178,31 +171,32 @@ class ReferencePlan:
     @classmethod
     def from_config(
         cls, cfg: ScenarioConfig, mass: float, hand_defaults: dict | None = None, extra_time: float = 1.0,
-        cart: CartPlan | None = None,
+        obj: ObjectPlan | None = None,
     ) -> "ReferencePlan":
-        """``hand_defaults``: hand -> pose (6) used where a hand's position / rpy is not given (the robot's nominal
-        gripper poses); without it such a hand must not be in contact. ``cart``: the object-driven references of
-        cart pushing (footsteps following the cart, hands on its handle, wrenches from the expected friction)."""
+        """``hand_defaults``: hand -> world pose (6) at t = 0 used where a hand's position / rpy is not given (the
+        robot's nominal gripper poses); without it such a hand must not be in contact. ``obj``: the manipulated
+        object, which gives the hands that hold it their poses and planned wrenches (and may give the footsteps)."""
         dt = cfg.pg.dt
         n_h = int(round(cfg.pg.horizon / dt))
         n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1
         times = np.arange(n) * dt
-        steps = footstep_plan(cfg, cart)
+        steps = footstep_plan(cfg, obj)
         zmp = steps.sample_zmp(times)
         feet = steps.sample_feet(times)
-        if cart is not None:
-            poses = cart_hand_poses(cart.trajectory, cart.model.grasp_points, cart.grasp_rotations, times)
-            force = cfg.plan.hand_force_scale * cart_hand_forces(
-                cart.trajectory, cfg.cart.expected_friction, cart.model.mass, cfg.cart.force_ramp, times, len(HANDS)
-            )
-            hands = {h: {"pose": poses[i], "force": force, "moment": np.zeros_like(force),
-                         "contact": np.ones(times.size, dtype=bool)} for i, h in enumerate(HANDS)}
-        else:
-            hands = {
-                h: hand_trajectory(getattr(cfg.plan, f"{h}_hand"), times, (hand_defaults or {}).get(h), h,
-                                   cfg.plan.hand_force_scale)
-                for h in HANDS
-            }
+        walking = walking_frame(feet, times, cfg.plan.footsteps.step_duration)
+        frames = {"midpoint": planar_to_pose(walking)}
+        object_pose = None
+        if obj is not None:
+            object_pose = obj.obj.planned_pose(times, walking)
+            frames["object"] = object_pose
+        scale = cfg.plan.hand_force_scale
+        hands = {}
+        for h in HANDS:
+            hc = getattr(cfg.plan, f"{h}_hand")
+            if obj is not None and h in obj.obj.held_hands:
+                hands[h] = held_hand_track(obj, h, hc, times, object_pose, scale)
+            else:
+                hands[h] = hand_trajectory(hc, times, (hand_defaults or {}).get(h), h, scale, frames)
         positions = np.stack([hands[h]["pose"][:, :3] for h in HANDS], axis=1)
         contact = np.stack([hands[h]["contact"] for h in HANDS], axis=1)[..., None]
         forces = np.stack([hands[h]["force"] for h in HANDS], axis=1) * contact
@@ -223,6 +217,7 @@ class ReferencePlan:
             feet=feet,
             hands=hands,
             horizon_steps=n_h,
+            object_pose=object_pose,
         )
 
     def in_support(self, k: np.ndarray, points: np.ndarray, half_length: float, half_width: float, tol=1e-9):
@@ -267,16 +262,45 @@ def check_applied_hand_loads(cfg: ScenarioConfig, plan: "ReferencePlan") -> None
     _check_kappa(cfg, plan.times, kappa, contact, forces, plan.mass, "disturbance")
 
 
-def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: str = "", scale: float = 1.0) -> dict:
+def hand_trajectory(h: HandConfig, times: np.ndarray, default_pose=None, name: str = "", scale: float = 1.0,
+                    frames: dict | None = None) -> dict:
+    """A hand task's pose over time (its ``position`` / ``rpy_deg`` held in its ``frame``, whose sampled world poses
+    ``frames`` holds by name) and its planned wrench profile times ``scale``. ``default_pose``: the gripper's world pose
+    at t = 0, used for what the task leaves unset."""
     n = times.size
-    pose = np.zeros((n, 6))
     if default_pose is None and h.contact and h.position is None:
         raise ConfigError(f"plan.{name}_hand.position: a hand in contact needs a position (no robot to take it from)")
     default = np.zeros(6) if default_pose is None else np.asarray(default_pose, float)
-    pose[:, :3] = default[:3] if h.position is None else h.position
-    pose[:, 3:] = default[3:] if h.rpy_deg is None else np.radians(h.rpy_deg)
     force, moment = wrench_profile(h.reference, scale=scale).evaluate(times)
-    return {"pose": pose, "force": force, "moment": moment, "contact": np.full(n, bool(h.contact))}
+    out = {"force": force, "moment": moment, "contact": np.full(n, bool(h.contact))}
+    if h.frame == "world":
+        pose = np.zeros((n, 6))
+        pose[:, :3] = default[:3] if h.position is None else h.position
+        pose[:, 3:] = default[3:] if h.rpy_deg is None else np.radians(h.rpy_deg)
+        out["pose"] = pose
+        return out
+    if frames is None or h.frame not in frames:
+        raise ConfigError(f"plan.{name}_hand.frame: {h.frame!r} needs an object (object.kind)")
+    base = frames[h.frame]
+    R0 = rotation_rpy(base[0, 3:])
+    position = R0.T @ (default[:3] - base[0, :3]) if h.position is None else np.asarray(h.position, float)
+    R = R0.T @ rotation_rpy(default[3:]) if h.rpy_deg is None else rotation_rpy(np.radians(h.rpy_deg))
+    out["pose"] = compose_poses(base, position, R)
+    return out
+
+
+def held_hand_track(obj: ObjectPlan, hand: str, h: HandConfig, times: np.ndarray, object_pose: np.ndarray,
+                    scale: float) -> dict:
+    """A hand that holds the object: at its grasp point (gripper orientation as at the grasp), with the object's
+    planned wrench on it plus the hand task's own profile, times ``scale``."""
+    force, moment = obj.obj.planned_hand_wrenches(times, object_pose)[hand]
+    extra_f, extra_m = wrench_profile(h.reference, scale=scale).evaluate(times)
+    return {
+        "pose": compose_poses(object_pose, obj.obj.grasp_points()[hand], obj.grasp_rotations[hand]),
+        "force": scale * force + extra_f,
+        "moment": scale * moment + extra_m,
+        "contact": np.ones(times.size, dtype=bool),
+    }
 
 
 def sole_corners(pose6: np.ndarray, half_length: float, half_width: float) -> np.ndarray:

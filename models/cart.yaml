@@ -17,3 +17,4 @@ pad_friction: 1.0   # per-geometry coefficient of the pads; regions get the valu
 # continuous contact and friction within 2 % (tests/test_cart.py).
 pad_stiffness: 1.0e+5
 pad_relaxation_time: 0.0
+floor_friction: 0.1   # the effective cart-floor coefficient it is made for (the default true and expected friction)

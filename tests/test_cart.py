@@ -1,4 +1,5 @@
-"""The cart model: the effective friction the cart feels, friction changes at run time, object-driven references."""
+"""The cart (lomanip.objects.cart) and the floor it slides on: the effective friction it feels, friction changes at
+run time, the references that follow it."""
 
 import math
 
@@ -12,23 +13,34 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource
 from pydrake.common.value import Value
 
-from lomanip.cart import add_cart, load_cart_model, set_region_friction
-from lomanip.config import CartConfig, FloorRegionConfig
+from lomanip.config import FloorRegionConfig, load_scenario
 from lomanip.dynamics import GRAVITY
 from lomanip.footsteps import StepLimits, relative_pose
-from lomanip.object_plan import (CartTrajectory, cart_footsteps, cart_hand_forces, combined_friction, follow_midpoint,
-                                 region_friction, yaw_of_deg)
+from lomanip.objects import make_object
+from lomanip.objects.floor import add_regions, combined_friction, region_friction, set_region_friction
+from lomanip.objects.planning import WaypointTrajectory, follow_footsteps, follow_midpoint, yaw_of_deg
+
+CART = "object: {kind: cart, waypoints: [[2, 0.0, 0, 30.0], [10, 1.0, 0.5, 30.0]]}"
+
+
+class Handles:
+    def __init__(self, body, regions, source_id):
+        self.body, self.regions, self.source_id = body, regions, source_id
 
 
 def pushed_cart(effective: float, push: float):
-    """The cart alone on one region, pushed horizontally at its CoM; returns (simulator, plant, cart, scene graph)."""
-    model = load_cart_model()
-    cfg = CartConfig(enabled=True, regions=[FloorRegionConfig(name="r", center=[0, 0], size=[20, 4], friction=effective)])
+    """The cart alone on one region, pushed horizontally at its CoM; returns (simulator, plant, cart, scene graph,
+    the cart object)."""
+    cart_obj = make_object(load_scenario(data=CART))
     b = DiagramBuilder()
     plant, sg = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001, discrete_contact_approximation="sap"), b)
-    cart = add_cart(plant, model, cfg)
+    handles = cart_obj.add_to_plant(plant)
+    regions = add_regions(plant, [FloorRegionConfig(name="r", center=[0, 0], size=[20, 4], friction=effective)],
+                          cart_obj.floor_contact())
     plant.Finalize()
-    plant.SetDefaultFloatingBaseBodyPose(cart.body, RigidTransform([0.0, 0.0, 0.0]))
+    plant.SetDefaultFloatingBaseBodyPose(handles.body, RigidTransform([0.0, 0.0, 0.0]))
+    cart = Handles(handles.body, regions, plant.get_source_id())
+    model = cart_obj.model
     f = ExternallyAppliedSpatialForce()
     f.body_index = cart.body.index()
     f.p_BoBq_B = np.asarray(model.com)
@@ -37,7 +49,7 @@ def pushed_cart(effective: float, push: float):
     b.Connect(src.get_output_port(), plant.get_applied_spatial_force_input_port())
     sim = Simulator(b.Build())
     sim.Initialize()
-    return sim, plant, cart, sg, model
+    return sim, plant, cart, sg, cart_obj
 
 
 def sliding_friction(sim, plant, cart, t0, t1):
@@ -52,9 +64,9 @@ def sliding_friction(sim, plant, cart, t0, t1):
 
 @pytest.mark.parametrize("effective", [0.05, 0.25, 0.5])
 def test_the_cart_feels_the_effective_friction(effective):
-    model = load_cart_model()
+    model = make_object(load_scenario(data=CART)).model
     push = (effective + 0.03) * model.mass * GRAVITY  # accelerates at 0.3 m/s^2, to ~0.6 m/s by 2 s
-    sim, plant, cart, sg, model = pushed_cart(effective, push)
+    sim, plant, cart, sg, cart_obj = pushed_cart(effective, push)
     a = sliding_friction(sim, plant, cart, 0.5, 1.5)
     friction = push - model.mass * a
     assert friction == pytest.approx(effective * model.mass * GRAVITY, rel=0.02)
@@ -72,20 +84,22 @@ def test_the_cart_feels_the_effective_friction(effective):
 
 
 def test_friction_changes_at_run_time():
-    model = load_cart_model()
+    cart_obj = make_object(load_scenario(data=CART))
+    model = cart_obj.model
     push = 0.6 * model.mass * GRAVITY
-    sim, plant, cart, sg, model = pushed_cart(0.1, push)
+    sim, plant, cart, sg, cart_obj = pushed_cart(0.1, push)
     a_before = sliding_friction(sim, plant, cart, 0.3, 1.0)
-    set_region_friction(sg, sg.GetMyMutableContextFromRoot(sim.get_mutable_context()), cart, "r", 0.4, model)
+    set_region_friction(sg, sg.GetMyMutableContextFromRoot(sim.get_mutable_context()), cart.source_id,
+                        cart.regions["r"], 0.4, cart_obj.floor_contact())
     a_after = sliding_friction(sim, plant, cart, 1.2, 1.9)
     assert push - model.mass * a_before == pytest.approx(0.1 * model.mass * GRAVITY, rel=0.03)
     assert push - model.mass * a_after == pytest.approx(0.4 * model.mass * GRAVITY, rel=0.03)
 
 
 def test_footsteps_follow_the_cart_within_the_step_limits():
-    traj = CartTrajectory(yaw_of_deg([[2.0, 0.65, 0, 0], [4.0, 0.78, 0, 0], [17.0, 2.52, 0, 0], [19.0, 2.65, 0, 0]]))
+    traj = WaypointTrajectory(yaw_of_deg([[2.0, 0.65, 0, 0], [4.0, 0.78, 0, 0], [17.0, 2.52, 0, 0], [19.0, 2.65, 0, 0]]))
     limits = StepLimits()
-    plan = cart_footsteps(traj, 0.65, 1.0, 1.0, 0.2, 0.05, limits, 0.02)
+    plan = follow_footsteps(traj, 0.65, 1.0, 1.0, 0.2, 0.05, limits, 0.02)
     feet = plan.feet_before_step()
     for st in plan.steps:  # each foot lands beside the midpoint 0.65 m behind where the cart will be at touchdown
         if st.end < traj.end:
@@ -101,41 +115,77 @@ def test_footsteps_follow_the_cart_within_the_step_limits():
 
 
 def test_planned_hand_forces_are_the_expected_friction_split_over_the_hands():
-    traj = CartTrajectory(yaw_of_deg([[2.0, 0.0, 0, 30.0], [10.0, 1.0, 0.5, 30.0]]))
+    """From the *expected* friction and mass: changing the true ones changes the plant, not the plan."""
+    cfg = load_scenario(data=CART[:-1] + ", expected: {friction: 0.25}, actual: {mass: 20.0, friction: 0.6}}")
+    cart = make_object(cfg)
+    assert cart.actual.mass == 20.0 and cart.expected.mass == 20.0 and cart.expected.friction == 0.25
     t = np.array([1.0, 6.0])
-    f = cart_hand_forces(traj, 0.25, 10.0, 1.0, t)
+    f, moment = cart.planned_hand_wrenches(t, cart.planned_pose(t, None))["left"]
     np.testing.assert_allclose(f[0], 0.0)
-    mag = 0.25 * 10.0 * GRAVITY / 2
+    mag = 0.25 * 20.0 * GRAVITY / 2
     np.testing.assert_allclose(f[1], [-mag * math.cos(math.radians(30)), -mag * math.sin(math.radians(30)), 0.0])
+    assert not moment.any()
 
 
-CART = "cart: {enabled: true, waypoints: [[1, 0.65, 0, 0], [3, 1.0, 0, 0]], "
+CART_YAML = "object: {kind: cart, waypoints: [[1, 0.65, 0, 0], [4, 1.0, 0, 0]]}\n"
 
 
-@pytest.mark.parametrize("extra,match", [
-    ("regions: [{name: a, friction: 0}]}", r"cart\.regions\[0\]\.friction: must be a finite number in \(0, 2\)"),
-    ("regions: [{name: a}, {name: a}]}", r"cart\.regions\[1\]\.name: must be a unique"),
-    ("regions: [{name: a}], friction_changes: [{time: 3, region: b}]}", r"cart\.friction_changes\[0\]\.region"),
-    ("regions: [{name: a, size: [1, 0]}]}", r"cart\.regions\[0\]\.size\[1\]: must be a finite number in \(0, 2000\] m"),
-    ("follow_distance: 0}", r"cart\.follow_distance: must be a finite number in \(0, 5\] m"),
-    ("grasp: {force_stiffness: -1}}", r"cart\.grasp\.force_stiffness: must be a finite number in \[0, 1e6\] N/m"),
+@pytest.mark.parametrize("yaml,match", [
+    (CART_YAML + "floor: {regions: [{name: a, friction: 0}]}",
+     r"floor\.regions\[0\]\.friction: must be a finite number in \(0, 2\)"),
+    (CART_YAML + "floor: {regions: [{name: a}, {name: a}]}", r"floor\.regions\[1\]\.name: must be a unique"),
+    (CART_YAML + "floor: {regions: [{name: a}], friction_changes: [{time: 3, region: b}]}",
+     r"floor\.friction_changes\[0\]\.region"),
+    (CART_YAML + "floor: {regions: [{name: a, size: [1, 0]}]}",
+     r"floor\.regions\[0\]\.size\[1\]: must be a finite number in \(0, 2000\] m"),
+    ("object: {kind: cart, follow_distance: 0}", r"object\.follow_distance: must be a finite number in \(0, 5\] m"),
+    ("object: {kind: cart, grasp: {force_stiffness: -1}}",
+     r"object\.grasp\.force_stiffness: must be a finite number in \[0, 1e6\] N/m"),
+    ("object: {kind: cart, actual: {mass: 0}}", r"object\.actual\.mass: must be a finite number in \(0, 1000\] kg"),
+    ("object: {kind: cart-2}", r"object\.kind: must be a kind's name"),
+    ("object: {kind: cart, model: ../cart}", r"object\.model: must name a model file in models/"),
 ])
-def test_bad_cart_configs_name_the_field(extra, match):
-    from lomanip.config import ConfigError, load_scenario
+def test_bad_object_configs_name_the_field(yaml, match):
+    from lomanip.config import ConfigError
 
     with pytest.raises(ConfigError, match=match):
-        load_scenario(data=CART + extra)
+        load_scenario(data=yaml)
+
+
+@pytest.mark.parametrize("yaml,match", [
+    ("object: {kind: crate}", r"object\.kind: must be one of \['none', 'box', 'cart'"),
+    ("object: {kind: cart}", r"object\.waypoints: a cart needs at least 2 waypoints"),
+    ("object: {kind: cart, waypoints: [[1, 0.65, 0, 0], [4, 1.0, 0, 0]], params: {wheels: 4}}",
+     r"object\.params: a cart object takes no params"),
+])
+def test_object_errors_found_at_setup_name_the_field(yaml, match):
+    from lomanip.config import ConfigError
+    from lomanip.diagram import build_closed_loop
+
+    with pytest.raises(ConfigError, match=match):
+        build_closed_loop(load_scenario(data=yaml))
 
 
 def test_a_handle_out_of_reach_is_a_clear_error():
-    from lomanip.config import ConfigError, load_scenario, resolve_scenario_path
-    from lomanip.diagram import grasp_setup
+    from lomanip.config import ConfigError, resolve_scenario_path
+    from lomanip.diagram import scenario_setup
     from lomanip.overrides import apply_overrides
-    from lomanip.robot import control_robot
 
     cfg = load_scenario(resolve_scenario_path("cart_pushing"))
-    ctrl = control_robot()
-    plan, q, X0 = grasp_setup(cfg, ctrl)  # the shipped distance: the grippers reach the handle
-    np.testing.assert_allclose(X0.translation(), [0.65, 0.0, 0.0])
-    with pytest.raises(ConfigError, match=r"cart\.follow_distance: the left grasp point .* out of the left hand's reach"):
-        grasp_setup(apply_overrides(cfg, ["cart.follow_distance=1.2"]), ctrl)
+    setup = scenario_setup(cfg)  # the shipped distance: the grippers reach the handle
+    np.testing.assert_allclose(setup.object_pose0[:3], [0.65, 0.0, 0.0])
+    with pytest.raises(ConfigError, match=r"object\.follow_distance: the left grasp point .* out of the left hand's "
+                                          r"reach"):
+        scenario_setup(apply_overrides(cfg, ["object.follow_distance=1.2"]))
+
+
+def test_a_region_friction_the_objects_contacts_cannot_reach_is_a_config_error():
+    """Drake's combination rule caps the effective coefficient below twice the object's own."""
+    from lomanip.config import ConfigError, FloorConfig
+    from lomanip.objects.floor import ContactSpec, check_regions
+
+    regions = [FloorRegionConfig(name="a", friction=0.5)]
+    check_regions(regions, FloorConfig(regions=regions), ContactSpec(0.3, 1e5, 0.0), "floor.regions")
+    with pytest.raises(ConfigError, match=r"floor\.regions: region 'a' asks for an effective friction 0\.5; .* < 0\.4"):
+        check_regions(regions, FloorConfig(regions=regions), ContactSpec(0.2, 1e5, 0.0), "floor.regions")
+

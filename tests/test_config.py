@@ -6,7 +6,7 @@ import dataclasses
 import pytest
 
 from lomanip.config import DIAGRAMS_DIR, ConfigError, load_scenario, resolve_scenario_path
-from lomanip.config.models import CartModel, RobotModel
+from lomanip.config.models import RobotModel
 from lomanip.config.loading import load_model
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import Range, undeclared_numeric_fields
@@ -21,7 +21,10 @@ def test_shipped_scenarios_load(path):
 
 
 def test_every_number_of_every_schema_has_a_finite_range():
-    for schema in (ScenarioConfig, RobotModel, CartModel):
+    from lomanip.objects import KINDS
+
+    schemas = [ScenarioConfig, RobotModel] + [s for k in KINDS.values() for s in (k.model_schema, k.params_schema) if s]
+    for schema in schemas:
         assert undeclared_numeric_fields(schema) == [], schema.__name__
     with pytest.raises(TypeError):
         Range(0.0, float("inf"))
@@ -29,7 +32,10 @@ def test_every_number_of_every_schema_has_a_finite_range():
 
 def test_the_shipped_models_load_validated():
     assert load_model(RobotModel, "jvrc1").feet["left"].body
-    assert load_model(CartModel, "cart").mass == 10.0
+    from lomanip.objects.box import BoxModel
+    from lomanip.objects.cart import CartModel
+
+    assert load_model(CartModel, "cart").mass == 10.0 and load_model(BoxModel, "box").mass == 5.0
 
 
 def test_the_schema_names_the_swing_profiles_the_footsteps_implement():
@@ -85,10 +91,12 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("sim: {loads: [{point: [0, 0, 100]}]}", r"sim\.loads\[0\]\.point\[2\]"),
         ("pg: {dt: 0.0005}\nsim: {time_step: 0.0005}\nduration: 200", r"duration: must be <= 300000 controller ticks"),
         ("analysis: {force_phases: [{name: a, start: 3, end: 2}]}", r"analysis\.force_phases\[0\]: needs start < end"),
-        ("cart: {enabled: true, waypoints: [[0, 0, 0, 0]]}", r"cart\.waypoints: needs at least 2 waypoints"),
-        ("cart: {enabled: true, waypoints: [[1, 0, 0, 0], [1, 1, 0, 0]]}", r"cart\.waypoints\[1\]\[0\]: times must "
+        ("object: {kind: cart, waypoints: [[0, 0, 0, 0], [-1, 0, 0, 0]]}", r"object\.waypoints\[1\]\[0\]: must be a finite"),
+        ("object: {kind: cart, waypoints: [[1, 0, 0, 0], [1, 1, 0, 0]]}", r"object\.waypoints\[1\]\[0\]: times must "
                                                                            r"increase"),
-        ("cart: {model: ../models/cart}", r"cart\.model: must name a model file in models/"),
+        ("object: {model: ../models/cart}", r"object\.model: must name a model file in models/"),
+        ("object: {actual: {friction: 2.5}}", r"object\.actual\.friction: must be a finite number in \[0, 2\]"),
+        ("plan: {left_hand: {frame: pelvis}}", r"plan\.left_hand\.frame: must be one of \['world', 'midpoint', 'object'\]"),
         ("robot: {model: nobody}", r"robot\.model: must name a model file in models/"),
         ("pg: {horizon: 2.0, bogus: 1}", r"^pg\.bogus: unknown field; pg has \['dt'"),
         ("pg: {horizon: fast}", r"^pg\.horizon: expected a number, got 'fast'"),
@@ -129,9 +137,9 @@ def test_overrides_set_one_field_each():
     assert dataclasses.replace(out, description=cfg.description, duration=cfg.duration, pg=cfg.pg,
                                plan=dataclasses.replace(out.plan, left_hand=cfg.plan.left_hand)) == cfg
     cart = load_scenario(resolve_scenario_path("cart_pushing"))
-    out = apply_overrides(cart, ["cart.regions[1].friction=0.3", "cart.waypoints[2][0]=16.5"])
-    assert out.cart.regions[1].friction == 0.3 and out.cart.waypoints[2][0] == 16.5
-    assert out.cart.regions[0] == cart.cart.regions[0]
+    out = apply_overrides(cart, ["floor.regions[1].friction=0.3", "object.waypoints[2][0]=16.5", "object.actual.mass=20"])
+    assert out.floor.regions[1].friction == 0.3 and out.object.waypoints[2][0] == 16.5 and out.object.actual.mass == 20
+    assert out.floor.regions[0] == cart.floor.regions[0] and cart.object.actual.mass is None
 
 
 @pytest.mark.parametrize("item,match", [
@@ -147,7 +155,7 @@ def test_overrides_set_one_field_each():
     ("pg.dt", r"expected KEY=VALUE"),
     ("pg..dt=1", r"'' is not a field name"),
     ("pg.dt[0]=1", r"pg\.dt is not a list"),
-    ("cart.regions[5].friction=0.1", r"cart\.regions has 3 entries, no \[5\]"),
+    ("floor.regions[5].friction=0.1", r"floor\.regions has 3 entries, no \[5\]"),
     ("sim.loads=[{body: PELVIS_S, pint: [0, 0, 0]}]", r"sim\.loads\[0\]\.pint: unknown field"),
 ])
 def test_bad_overrides_name_the_key(item, match):

@@ -4,7 +4,7 @@
 - ``scenario``: ScenarioConfig (the top level of diagrams/*.yaml), dumping, scenario names;
 - ``loading``: YAML files into the schemas, validated;
 - ``plan``: the feet midpoint, footsteps, hand tasks and wrench profiles;
-- ``objects``: the pushed cart;
+- ``objects``: the manipulated object and the floor it touches;
 - ``controller``: the blocks' sections (pg, st, qp, damping, hand_impedance, ik);
 - ``sim``: the simulated world;
 - ``models``: the robot section and the schemas of the files in models/.
@@ -15,8 +15,9 @@ modules; each of those imports its own section.
 
 from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig, StConfig,
                                            WrenchQpConfig)
-from lomanip.config.models import CartModel, FootModel, HandModel, RobotConfig, RobotModel
-from lomanip.config.objects import CartConfig, FloorRegionConfig, FrictionChangeConfig, GraspConfig
+from lomanip.config.models import FootModel, HandModel, RobotConfig, RobotModel
+from lomanip.config.objects import (FloorConfig, FloorRegionConfig, FrictionChangeConfig, GraspConfig, ObjectConfig,
+                                    ObjectParamsConfig)
 from lomanip.config.paths import DIAGRAMS_DIR, MODELS_DIR, REPO_ROOT
 from lomanip.config.plan import (FootstepEntryConfig, FootstepsConfig, HandConfig, PlanConfig, StepLimitsConfig,
                                      WrenchLevelConfig, WrenchProfileConfig, WrenchSinusoidConfig)
@@ -27,9 +28,10 @@ from lomanip.config.schema import ConfigError
 from lomanip.config.sim import BodyLoadConfig, SimConfig
 
 __all__ = [
-    "AnalysisConfig", "BodyLoadConfig", "CartConfig", "CartModel", "ConfigError", "DIAGRAMS_DIR", "FloorRegionConfig",
+    "AnalysisConfig", "BodyLoadConfig", "ConfigError", "DIAGRAMS_DIR", "FloorConfig", "FloorRegionConfig",
     "FootDampingConfig", "FootModel", "FootstepEntryConfig", "FootstepsConfig", "FrictionChangeConfig", "GraspConfig",
-    "HandConfig", "HandImpedanceConfig", "HandModel", "IkConfig", "MODELS_DIR", "PgConfig", "PlanConfig", "REPO_ROOT",
+    "HandConfig", "HandImpedanceConfig", "HandModel", "IkConfig", "MODELS_DIR", "ObjectConfig", "ObjectParamsConfig",
+    "PgConfig", "PlanConfig", "REPO_ROOT",
     "RobotConfig", "RobotModel", "ScenarioConfig", "SimConfig", "StConfig", "StepLimitsConfig", "WindowConfig",
     "WrenchLevelConfig", "WrenchProfileConfig", "WrenchQpConfig", "WrenchSinusoidConfig", "dump_scenario",
     "load_model", "load_scenario", "load_typed", "resolve_scenario_path", "scenario_names", "validate",

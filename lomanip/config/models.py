@@ -1,5 +1,5 @@
-"""Model data: the scenario's ``robot:`` section and the schemas of the files in models/ (the robot overlay
-``models/<robot>.yaml`` and the cart ``models/<cart>.yaml``)."""
+"""Model data: the scenario's ``robot:`` section and the schema of the robot overlay ``models/<robot>.yaml``.
+(Each object kind declares the schema of its own model file: lomanip.objects.)"""
 
 
 from dataclasses import dataclass
@@ -59,24 +59,3 @@ class RobotModel(Section):
         for key in ("feet", "hands"):
             require(set(getattr(self, key)) == {"left", "right"}, join(path, key), "must name 'left' and 'right'",
                     sorted(getattr(self, key)))
-
-
-@dataclass
-class CartModel(Section):
-    """models/cart.yaml: a box body with a handle bar and sliding pads."""
-
-    description: str = ""
-    mass: float = num(10.0, 0.0, 1000.0, "kg", lo_open=True)
-    com: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
-    box_size: list[float] = vector([0.85, 0.8, 0.65], 0.0, 10.0, "m", lo_open=True)
-    box_center: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
-    handle_center: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
-    handle_length: float = num(0.8, 0.0, 10.0, "m", lo_open=True)
-    handle_radius: float = num(0.015, 0.0, 0.5, "m", lo_open=True)
-    grasp_points: list[list[float]] = rows([], 3, -10.0, 10.0, "m", min_rows=2, max_rows=2)  # left, right
-    pad_points: list[list[float]] = rows([], 2, -10.0, 10.0, "m", min_rows=3, max_rows=100)  # x, y on the floor
-    pad_radius: float = num(0.01, 0.0, 0.5, "m", lo_open=True)
-    pad_friction: float = num(1.0, 0.0, 10.0, lo_open=True)
-    # N/m, point-contact stiffness of pads and regions (series-combined: half per pad)
-    pad_stiffness: float = num(1.0e5, 0.0, 1.0e9, "N/m", lo_open=True)
-    pad_relaxation_time: float = num(0.0, 0.0, 10.0, "s")  # SAP dissipation; larger values make the sliding cart hop

@@ -1,19 +1,82 @@
-"""The ``cart:`` section of a scenario: the pushed cart's trajectory, expected friction, floor regions and grasp."""
+"""The ``object:`` and ``floor:`` sections: the manipulated object (any kind: lomanip.objects) with its actual and
+expected parameters, its planned motion and grasp; the floor regions it touches and their friction."""
 
-
+import re
 from dataclasses import dataclass, field
+from typing import Optional
 
 from lomanip.config.paths import MODELS_DIR
 from lomanip.config.plan import T_MAX, X_MAX
-from lomanip.config.schema import Section, model_name, num, require, rows, sections, vector
+from lomanip.config.schema import Section, mapping, model_name, num, require, rows, sections, vector
 
-FRICTION_MAX = 2.0  # an effective cart-floor coefficient above 2 is no floor
+FRICTION_MAX = 2.0  # an effective object-floor coefficient above 2 is no floor
+KIND_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+DEFAULT_REGION = "floor"  # the one region of a floor with no regions given
+
+
+@dataclass
+class ObjectParamsConfig(Section):
+    """Physical parameters of the object; a field left null takes the model's value (``object.actual``) or the actual
+    value (``object.expected``)."""
+
+    mass: Optional[float] = num(None, 0.0, 1000.0, "kg", lo_open=True, optional=True)
+    com: Optional[list[float]] = vector(None, -10.0, 10.0, "m", n=3, optional=True)  # in the object frame
+    size: Optional[list[float]] = vector(None, 0.0, 10.0, "m", n=3, lo_open=True, optional=True)
+    # about the CoM, in the object frame: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]; null: a solid box of ``size``
+    inertia: Optional[list[float]] = vector(None, -1.0e3, 1.0e3, "kg m^2", n=6, optional=True)
+    # effective object-floor friction coefficient; in ``actual``, it replaces every floor region's friction
+    friction: Optional[float] = num(None, 0.0, FRICTION_MAX, optional=True)
+
+
+@dataclass
+class GraspConfig(Section):
+    """The compliant coupling (LinearBushingRollPitchYaw) of each gripper to its grasp point on the object."""
+
+    force_stiffness: float = num(3000.0, 0.0, 1.0e6, "N/m")  # stiffer turns mm of step bobbing into tens of N
+    force_damping: float = num(100.0, 0.0, 1.0e5, "N s/m")
+    torque_stiffness: float = num(50.0, 0.0, 1.0e5, "N m/rad")
+    torque_damping: float = num(1.0, 0.0, 1.0e4, "N m s/rad")
+
+
+@dataclass
+class ObjectConfig(Section):
+    """The manipulated object. ``kind`` names its module (lomanip.objects: 'cart', 'box', ...; 'none': no object),
+    ``model`` its data in models/ ("": the kind's default). ``actual`` (the simulated object) and ``expected`` (what the
+    controller plans with) parameters differ where the controller's model is wrong: their difference is the force
+    error the stabilizer compensates. ``params``: the
+    kind's own numbers (its module documents them).
+
+    How it moves, by kind: an object the robot follows (a cart) goes through ``waypoints`` [t, x, y, yaw_deg] and the
+    feet stay ``follow_distance`` behind it; a carried object (a box) keeps the pose ``offset`` [x, y, z, roll, pitch,
+    yaw_deg] in the plan's feet-midpoint frame while the robot walks its ``plan.footsteps``. The planned hand wrenches
+    are ramped in over ``force_ramp`` seconds where the kind says so."""
+
+    kind: str = "none"
+    model: str = model_name("", lambda: MODELS_DIR, optional=True)
+    actual: ObjectParamsConfig = field(default_factory=ObjectParamsConfig)
+    expected: ObjectParamsConfig = field(default_factory=ObjectParamsConfig)
+    params: dict[str, float] = mapping(num(0.0, -1.0e6, 1.0e6), max_items=100)
+    waypoints: list[list[float]] = rows([], 4, (0.0, -X_MAX, -X_MAX, -720.0), (T_MAX, X_MAX, X_MAX, 720.0),
+                                        ("s", "m", "m", "deg"), max_rows=1000)
+    follow_distance: float = num(0.65, 0.0, 5.0, "m", lo_open=True)
+    offset: list[float] = vector([0.3, 0.0, 1.0, 0.0, 0.0, 0.0], (-2.0, -2.0, -2.0, -180.0, -180.0, -180.0),
+                                 (2.0, 2.0, 3.0, 180.0, 180.0, 180.0), ("m", "m", "m", "deg", "deg", "deg"))
+    force_ramp: float = num(1.0, 0.0, 600.0, "s")
+    grasp: GraspConfig = field(default_factory=GraspConfig)
+
+    def check(self, path: str) -> None:
+        require(bool(KIND_PATTERN.match(self.kind)), f"{path}.kind", "must be a kind's name (letters, digits, _)",
+                self.kind)
+        for i in range(1, len(self.waypoints)):
+            require(self.waypoints[i][0] > self.waypoints[i - 1][0], f"{path}.waypoints[{i}][0]",
+                    f"times must increase (the previous waypoint is at {self.waypoints[i - 1][0]:g} s)",
+                    self.waypoints[i][0])
 
 
 @dataclass
 class FloorRegionConfig(Section):
-    """A rectangle of floor (centre xy, size xy) under the cart with the *effective* cart-floor friction
-    coefficient (what the cart feels; the region's own coefficient is derived with Drake's combination rule)."""
+    """A rectangle of floor (centre xy, size xy) under the object with the *effective* object-floor friction
+    coefficient (what the object feels; the region's own coefficient is derived with Drake's combination rule)."""
 
     name: str = ""
     center: list[float] = vector([0.0, 0.0], -X_MAX, X_MAX, "m")
@@ -31,47 +94,20 @@ class FrictionChangeConfig(Section):
 
 
 @dataclass
-class GraspConfig(Section):
-    """The compliant coupling (LinearBushingRollPitchYaw) of each gripper to the handle."""
+class FloorConfig(Section):
+    """The floor an object slides or rolls on: ``regions`` with their effective friction (none: one region named
+    'floor' under the whole scene, with the object's actual friction), and ``friction_changes`` during the run. The
+    robot's own floor is ``sim.floor_friction``."""
 
-    force_stiffness: float = num(3000.0, 0.0, 1.0e6, "N/m")  # stiffer turns mm of step bobbing into tens of N
-    force_damping: float = num(100.0, 0.0, 1.0e5, "N s/m")
-    torque_stiffness: float = num(50.0, 0.0, 1.0e5, "N m/rad")
-    torque_damping: float = num(1.0, 0.0, 1.0e4, "N m s/rad")
-
-
-@dataclass
-class CartConfig(Section):
-    """Cart pushing: the cart (models/<model>.yaml) follows ``waypoints`` [t, x, y, yaw_deg] of its origin (a clamped
-    cubic spline through the waypoints, at rest at both ends); the feet follow ``follow_distance`` behind it; the
-    planned hand wrenches come from ``expected_friction`` mu m g along the motion, split over the hands, ramped over
-    ``force_ramp`` seconds."""
-
-    enabled: bool = False
-    model: str = model_name("cart", lambda: MODELS_DIR)
-    waypoints: list[list[float]] = rows([], 4, (0.0, -X_MAX, -X_MAX, -720.0), (T_MAX, X_MAX, X_MAX, 720.0),
-                                        ("s", "m", "m", "deg"), max_rows=1000)
-    follow_distance: float = num(0.65, 0.0, 5.0, "m", lo_open=True)
-    expected_friction: float = num(0.1, 0.0, FRICTION_MAX)
-    force_ramp: float = num(1.0, 0.0, 600.0, "s")
     regions: list[FloorRegionConfig] = sections(max_items=100)
     friction_changes: list[FrictionChangeConfig] = sections(max_items=1000)
-    grasp: GraspConfig = field(default_factory=GraspConfig)
 
     def check(self, path: str) -> None:
-        names: set[str] = set()
+        names: set[str] = set() if self.regions else {DEFAULT_REGION}
         for i, r in enumerate(self.regions):
-            require(bool(r.name) and r.name not in names, f"{path}.regions[{i}].name", "must be a unique non-empty name",
-                    r.name)
+            require(bool(r.name) and r.name not in names, f"{path}.regions[{i}].name",
+                    "must be a unique non-empty name", r.name)
             names.add(r.name)
         for i, ch in enumerate(self.friction_changes):
-            require(ch.region in names, f"{path}.friction_changes[{i}].region", f"must name a region of {sorted(names)}",
-                    ch.region)
-        if not self.enabled:
-            return
-        require(len(self.waypoints) >= 2, f"{path}.waypoints", "needs at least 2 waypoints [t, x, y, yaw_deg]",
-                self.waypoints)
-        for i in range(1, len(self.waypoints)):
-            require(self.waypoints[i][0] > self.waypoints[i - 1][0], f"{path}.waypoints[{i}][0]",
-                    f"times must increase (the previous waypoint is at {self.waypoints[i - 1][0]:g} s)",
-                    self.waypoints[i][0])
+            require(ch.region in names, f"{path}.friction_changes[{i}].region",
+                    f"must name a region of {sorted(names)}", ch.region)

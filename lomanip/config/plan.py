@@ -53,13 +53,20 @@ class WrenchProfileConfig(Section):
             prev = lv.time + lv.ramp
 
 
+HAND_FRAMES = ("world", "midpoint", "object")
+
+
 @dataclass
 class HandConfig(Section):
-    """A hand holding a fixed world point. ``reference`` is the planned wrench (the PG and the ST's gamma^d know it);
-    ``disturbance`` is applied in simulation on top of it and is unknown to the controller."""
+    """A hand task: the hand holds ``position`` / ``rpy_deg`` in ``frame`` ('world'; 'midpoint': the plan's feet
+    midpoint frame, which walks with the robot; 'object': the object's planned pose). ``reference`` is a planned wrench
+    on the robot (world frame; the PG and the ST's gamma^d know it) applied at the hand in simulation; ``disturbance``
+    is applied on top of it and is unknown to the controller. A hand that holds the object takes its pose and planned
+    wrench from the object, and adds these profiles."""
 
     contact: bool = True
-    # world position; None: the gripper's place in the nominal posture
+    frame: str = choice("world", HAND_FRAMES)
+    # position in ``frame``; None: where the gripper is in the nominal posture (in that frame at the start)
     position: Optional[list[float]] = vector(None, -X_MAX, X_MAX, "m", n=3, optional=True)
     rpy_deg: Optional[list[float]] = vector(None, -360.0, 360.0, "deg", n=3, optional=True)
     reference: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)

@@ -7,7 +7,7 @@ from pathlib import Path
 from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig, StConfig,
                                            WrenchQpConfig)
 from lomanip.config.models import RobotConfig
-from lomanip.config.objects import CartConfig
+from lomanip.config.objects import FloorConfig, ObjectConfig
 from lomanip.config.paths import DIAGRAMS_DIR
 from lomanip.config.plan import T_MAX, PlanConfig
 from lomanip.config.loading import load_typed
@@ -56,7 +56,8 @@ class ScenarioConfig(Section):
     ik: IkConfig = field(default_factory=IkConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     analysis: AnalysisConfig = field(default_factory=AnalysisConfig)
-    cart: CartConfig = field(default_factory=CartConfig)
+    object: ObjectConfig = field(default_factory=ObjectConfig)
+    floor: FloorConfig = field(default_factory=FloorConfig)
     hand_impedance: HandImpedanceConfig = field(default_factory=HandImpedanceConfig)
 
     def check(self, path: str) -> None:

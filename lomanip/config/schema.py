@@ -89,9 +89,10 @@ def _ranges(lo, hi, n, lo_open, hi_open, unit) -> tuple[Range, ...]:
     return tuple(Range(a, b, lo_open, hi_open, u) for a, b, u in zip(los, his, units))
 
 
-def num(default: float, lo: float, hi: float, unit: str = "", *, lo_open: bool = False, hi_open: bool = False):
-    """A finite number in [lo, hi] (open ends with ``lo_open`` / ``hi_open``)."""
-    return field(default=default, metadata={"range": Range(lo, hi, lo_open, hi_open, unit)})
+def num(default: float | None, lo: float, hi: float, unit: str = "", *, lo_open: bool = False, hi_open: bool = False,
+        optional: bool = False):
+    """A finite number in [lo, hi] (open ends with ``lo_open`` / ``hi_open``); ``optional``: or None."""
+    return field(default=default, metadata={"range": Range(lo, hi, lo_open, hi_open, unit), "optional": optional})
 
 
 def integer(default: int, lo: int, hi: int):
@@ -126,9 +127,10 @@ def choice(default: str, options: Sequence[str]):
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
 
 
-def model_name(default: str, directory_fn):
-    """The stem of a YAML file in the directory ``directory_fn()`` returns (e.g. models/): a plain name, no path."""
-    return field(default=default, metadata={"model_dir": directory_fn})
+def model_name(default: str, directory_fn, optional: bool = False):
+    """The stem of a YAML file in the directory ``directory_fn()`` returns (e.g. models/): a plain name, no path
+    (``optional``: or "", for a default chosen elsewhere)."""
+    return field(default=default, metadata={"model_dir": directory_fn, "optional": optional})
 
 
 def sections(factory=list, max_items: int = 1000):
@@ -266,10 +268,14 @@ def _check_value(path: str, value, meta: dict) -> None:
     elif "length" in meta:
         _check_vector(path, value, meta)
     elif "range" in meta:
+        if value is None and meta.get("optional"):
+            return
         _check_number(path, value, meta["range"], meta.get("integer", False))
     elif "choices" in meta:
         require(value in meta["choices"], path, f"must be one of {list(meta['choices'])}", value)
     elif "model_dir" in meta:
+        if value == "" and meta.get("optional"):
+            return
         directory = meta["model_dir"]()
         names = sorted(p.stem for p in directory.glob("*.yaml"))
         require(isinstance(value, str) and bool(NAME_PATTERN.match(value)) and value in names, path,

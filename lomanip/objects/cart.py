@@ -1,0 +1,157 @@
+"""The pushed cart (kind 'cart', models/cart.yaml): a box body with a handle bar and four sliding pads.
+
+The cart follows ``object.waypoints`` (a clamped cubic spline); the feet follow ``object.follow_distance`` behind
+it; the grippers hold the handle's grasp points from the start. The planned hand wrenches are the *expected*
+friction, mu m g along the cart's heading split over the hands, acting on the robot (so pointing backward), ramped
+in when the cart starts and out when it stops. The pads slide on the floor regions.
+"""
+
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lomanip.config.schema import Section, num, rows, vector
+from lomanip.dynamics import GRAVITY
+from lomanip.objects import register
+from lomanip.objects.base import HANDS, ManipulatedObject, ObjectParams, PlantHandles
+from lomanip.objects.floor import ContactSpec, friction_over_time, region_index, regions_of
+from lomanip.objects.planning import (WaypointTrajectory, follow_footsteps, follow_midpoint, planar_to_pose,
+                                      ramp_window, yaw_of_deg)
+
+
+@dataclass
+class CartModel(Section):
+    """models/cart.yaml. Cart frame: origin on the floor at the rear-bottom edge centre, x forward, z up."""
+
+    description: str = ""
+    mass: float = num(10.0, 0.0, 1000.0, "kg", lo_open=True)
+    com: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
+    box_size: list[float] = vector([0.85, 0.8, 0.65], 0.0, 10.0, "m", lo_open=True)
+    box_center: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
+    handle_center: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
+    handle_length: float = num(0.8, 0.0, 10.0, "m", lo_open=True)
+    handle_radius: float = num(0.015, 0.0, 0.5, "m", lo_open=True)
+    grasp_points: list[list[float]] = rows([], 3, -10.0, 10.0, "m", min_rows=2, max_rows=2)  # left, right
+    pad_points: list[list[float]] = rows([], 2, -10.0, 10.0, "m", min_rows=3, max_rows=100)  # x, y on the floor
+    pad_radius: float = num(0.01, 0.0, 0.5, "m", lo_open=True)
+    pad_friction: float = num(1.0, 0.0, 10.0, lo_open=True)  # the pads' own coefficient
+    # N/m, point-contact stiffness of pads and regions (series-combined: half per pad)
+    pad_stiffness: float = num(1.0e5, 0.0, 1.0e9, "N/m", lo_open=True)
+    pad_relaxation_time: float = num(0.0, 0.0, 10.0, "s")  # SAP dissipation; larger values make the sliding cart hop
+    floor_friction: float = num(0.1, 0.0, 2.0, lo_open=True, hi_open=True)  # the effective coefficient it is made for
+
+
+@register
+class Cart(ManipulatedObject):
+    kind = "cart"
+    model_schema = CartModel
+    default_model = "cart"
+    rests_on_floor = True
+    reach_field = "object.follow_distance"
+
+    def __init__(self, scenario):
+        super().__init__(scenario)
+        from lomanip.config.schema import ConfigError
+
+        if len(self.cfg.waypoints) < 2:
+            raise ConfigError(f"object.waypoints: a cart needs at least 2 waypoints [t, x, y, yaw_deg], got "
+                              f"{self.cfg.waypoints}")
+        self.trajectory = WaypointTrajectory(yaw_of_deg(self.cfg.waypoints))
+
+    def model_params(self) -> ObjectParams:
+        m = self.model
+        return ObjectParams(m.mass, np.asarray(m.com, float), np.asarray(m.box_size, float), None, m.floor_friction)
+
+    # ------------------------------------------------------------------ planning
+    def start_midpoint(self) -> np.ndarray:
+        return follow_midpoint(self.trajectory.pose(self.trajectory.start)[0], self.cfg.follow_distance)
+
+    def footsteps(self, limits):
+        fs = self.scenario.plan.footsteps
+        return follow_footsteps(self.trajectory, self.cfg.follow_distance, fs.start_time, fs.step_duration,
+                                fs.double_support_ratio, fs.swing_height, limits, fs.zmp_inward_offset)
+
+    def footstep_error_field(self, landing_time: float) -> str:
+        times = self.trajectory.waypoints[:, 0]
+        k = int(min(np.searchsorted(times, landing_time - 1e-9), len(times) - 1))
+        return f"object.waypoints[{max(k, 1)}]: the cart moves too fast for the feet to follow"
+
+    def planned_pose(self, times, walking_frame):
+        return planar_to_pose(self.trajectory.pose(times))
+
+    def grasp_points(self):
+        return {h: np.asarray(p, float) for h, p in zip(HANDS, self.model.grasp_points)}
+
+    def planned_hand_wrenches(self, times, pose):
+        """-mu m g / 2 per hand along the cart's heading (expected mu and m), ramped with the cart's motion."""
+        traj = self.trajectory
+        mag = (self.expected.friction * self.expected.mass * GRAVITY / len(HANDS)
+               * ramp_window(traj.start, traj.end, self.cfg.force_ramp, times))
+        yaw = pose[:, 5]
+        f = np.zeros((times.size, 3))
+        f[:, 0] = -mag * np.cos(yaw)
+        f[:, 1] = -mag * np.sin(yaw)
+        return {h: (f, np.zeros_like(f)) for h in HANDS}
+
+    # ------------------------------------------------------------------ the plant
+    def floor_contact(self) -> ContactSpec:
+        m = self.model
+        return ContactSpec(m.pad_friction, m.pad_stiffness, m.pad_relaxation_time)
+
+    def add_to_plant(self, plant) -> PlantHandles:
+        from pydrake.geometry import Sphere
+        from pydrake.math import RigidTransform
+
+        from lomanip.objects.floor import contact_properties
+
+        instance = plant.AddModelInstance(self.kind)
+        body = plant.AddRigidBody(self.kind, instance, self.spatial_inertia(self.actual))
+        contact = self.floor_contact()
+        props = contact_properties(contact, contact.friction)
+        r = self.model.pad_radius
+        pads = [plant.RegisterCollisionGeometry(body, RigidTransform([x, y, r]), Sphere(r), f"{self.kind}_pad_{i}",
+                                                props)
+                for i, (x, y) in enumerate(self.model.pad_points)]
+        return PlantHandles(instance, body, pads)
+
+    # ------------------------------------------------------------------ results
+    def metrics(self, log, min_speed: float = 0.03) -> dict:
+        """``regions``: in each floor region, over the samples where all pads are on it and the cart slides faster
+        than ``min_speed``, the mean pushing force along the motion (minus the measured hand forces on the robot)
+        against the cart's own dynamics mu N + m a, N = m g plus what the hands press down (the sensor chain
+        check)."""
+        floor = self.scenario.floor
+        regions = regions_of(floor, self.actual.friction, self.cfg.actual.friction)
+        pose, t = log["object.pose"], log.time
+        hands = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
+        vel = log["object.velocity"][:, :2]
+        speed = np.linalg.norm(vel, axis=1)
+        acc = np.gradient(vel, t, axis=0) if t.size > 1 else np.zeros_like(vel)
+        direction = vel / np.maximum(speed, 1e-9)[:, None]
+        push = -np.sum(hands[:, :, :2], axis=1)  # on the cart, world xy
+        which = region_index(pose, np.asarray(self.model.pad_points, float), regions)
+        mass = self.actual.mass
+        out = {}
+        for i, r in enumerate(regions):
+            m = (which == i) & (speed > min_speed)
+            if not m.any():
+                continue
+            mu = friction_over_time(t[m], r, floor)
+            normal = mass * GRAVITY + np.sum(hands[m, :, 2], axis=1)  # the hands press the cart down (or lift it)
+            friction = float(np.mean(mu * normal))
+            inertial = float(np.mean(mass * np.sum(acc[m] * direction[m], axis=1)))
+            measured = float(np.mean(np.sum(push[m] * direction[m], axis=1)))
+            expected = friction + inertial
+            out[r.name] = {
+                "friction": float(np.mean(mu)),
+                "duration": float(np.count_nonzero(m) * (t[1] - t[0])) if t.size > 1 else 0.0,
+                "push_mean": measured,
+                "normal_force": float(np.mean(normal)),
+                "friction_part": friction,
+                "inertial_part": inertial,
+                "expected_push": expected,
+                "push_rel_error": (measured - expected) / expected if expected > 0 else float("nan"),
+            }
+        return {"regions": out}
+

@@ -1,0 +1,123 @@
+"""The floor an object slides or rolls on: rectangular regions, each a box whose top is the floor plane, with the
+friction coefficient that Drake's combination rule 2 m1 m2 / (m1 + m2) turns, with the object's own contact
+coefficient, into the scenario's *effective* object-floor coefficient. Regions can change friction during a run
+(a SceneGraph context role update). The robot's soles never touch the regions, nor the object the robot's floor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lomanip.config.objects import DEFAULT_REGION, FloorConfig, FloorRegionConfig
+from lomanip.config.schema import ConfigError
+
+DEFAULT_REGION_SIZE = 200.0  # m: the one region of a floor with no regions given
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """The contact material of an object's floor contacts (and of the regions under them): its own friction
+    coefficient, point-contact stiffness and SAP relaxation time."""
+
+    friction: float
+    stiffness: float
+    relaxation_time: float
+
+
+def region_friction(effective: float, other: float) -> float:
+    """The coefficient a region needs so that Drake's combination with ``other`` (the object's) gives ``effective``."""
+    if not 0.0 < effective < 2.0 * other:
+        raise ValueError(f"an effective friction {effective} needs an object friction above {effective / 2}, got {other}")
+    return effective * other / (2.0 * other - effective)
+
+
+def combined_friction(a: float, b: float) -> float:
+    """Drake's combination rule of two friction coefficients."""
+    return 2.0 * a * b / (a + b) if a + b > 0.0 else 0.0
+
+
+def regions_of(floor: FloorConfig, default_friction: float, override: float | None = None) -> list[FloorRegionConfig]:
+    """The regions with the friction the object feels: the scenario's (``override``, when given, on every one), or
+    one region under the whole scene."""
+    if not floor.regions:
+        return [FloorRegionConfig(name=DEFAULT_REGION, center=[0.0, 0.0],
+                                  size=[DEFAULT_REGION_SIZE, DEFAULT_REGION_SIZE],
+                                  friction=override if override is not None else default_friction)]
+    if override is None:
+        return list(floor.regions)
+    return [FloorRegionConfig(name=r.name, center=list(r.center), size=list(r.size), friction=override)
+            for r in floor.regions]
+
+
+def check_regions(regions: list[FloorRegionConfig], floor: FloorConfig, contact: ContactSpec, where: str) -> None:
+    """Every effective coefficient must be reachable with the object's contact coefficient."""
+    limit = 2.0 * contact.friction
+    for i, r in enumerate(regions):
+        if not r.friction < limit:
+            raise ConfigError(f"{where}: region {r.name!r} asks for an effective friction {r.friction:g}; with the "
+                              f"object's contact coefficient {contact.friction:g} it must be < {limit:g}")
+    for i, ch in enumerate(floor.friction_changes):
+        if not ch.friction < limit:
+            raise ConfigError(f"floor.friction_changes[{i}].friction: must be < {limit:g} (twice the object's contact "
+                              f"coefficient), got {ch.friction:g}")
+
+
+def contact_properties(contact: ContactSpec, friction: float):
+    """Proximity properties of an object's contact or of a floor region with coefficient ``friction``."""
+    from pydrake.geometry import AddContactMaterial, ProximityProperties
+    from pydrake.multibody.plant import CoulombFriction
+
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=None, point_stiffness=contact.stiffness,
+                       friction=CoulombFriction(friction, friction), properties=props)
+    props.AddProperty("material", "relaxation_time", contact.relaxation_time)
+    return props
+
+
+def add_regions(plant, regions: list[FloorRegionConfig], contact: ContactSpec) -> dict:
+    """The regions as world geometry (before Finalize); returns region name -> GeometryId."""
+    from pydrake.geometry import Box
+    from pydrake.math import RigidTransform
+
+    ids = {}
+    for region in regions:
+        props = contact_properties(contact, region_friction(region.friction, contact.friction))
+        X = RigidTransform([region.center[0], region.center[1], -0.05])
+        ids[region.name] = plant.RegisterCollisionGeometry(
+            plant.world_body(), X, Box(region.size[0], region.size[1], 0.1), f"region_{region.name}", props
+        )
+    return ids
+
+
+def set_region_friction(scene_graph, sg_context, source_id, geometry_id, effective: float, contact: ContactSpec):
+    """Change a region's effective friction in a running simulation (SceneGraph context role update)."""
+    from pydrake.geometry import RoleAssign
+
+    scene_graph.AssignRole(sg_context, source_id, geometry_id,
+                           contact_properties(contact, region_friction(effective, contact.friction)),
+                           RoleAssign.kReplace)
+
+
+def region_index(pose: np.ndarray, points: np.ndarray, regions: list[FloorRegionConfig]) -> np.ndarray:
+    """For each pose row (x, y, z, roll, pitch, yaw), the index of the region that holds all the contact ``points``
+    (K, 2 in the object frame), or -1 (over several regions, or off them)."""
+    c, s = np.cos(pose[:, 5]), np.sin(pose[:, 5])
+    px = pose[:, 0:1] + c[:, None] * points[None, :, 0] - s[:, None] * points[None, :, 1]
+    py = pose[:, 1:2] + s[:, None] * points[None, :, 0] + c[:, None] * points[None, :, 1]
+    out = np.full(pose.shape[0], -1)
+    for i, r in enumerate(regions):
+        half = 0.5 * np.asarray(r.size, float)
+        inside = (np.abs(px - r.center[0]) <= half[0]) & (np.abs(py - r.center[1]) <= half[1])
+        out[(out < 0) & inside.all(axis=1)] = i
+    return out
+
+
+def friction_over_time(times: np.ndarray, region: FloorRegionConfig, floor: FloorConfig) -> np.ndarray:
+    """A region's effective friction over ``times``, with the scenario's friction changes."""
+    mu = np.full(times.size, float(region.friction))
+    for change in sorted(floor.friction_changes, key=lambda c: c.time):
+        if change.region == region.name:
+            mu[times >= change.time] = change.friction
+    return mu

@@ -27,23 +27,23 @@ from lomanip.systems.servo import ServoTargetInterpolator
 from lomanip.systems.stabilizer import DcmFeedback, ForceErrorFilter, NetFootWrench
 from lomanip.systems.wrench_qp import WrenchDistributionQP
 
-BLOCKS = {
-    "reference": (ReferenceGenerator, ("_calc_horizons", "_calc_now")),
-    "pattern_generator": (PreviewControlPG, ("_update", "_calc_bundle")),
-    "stabilizer": None,  # the sum of its subsystems below
+BLOCKS = {  # by block name (lomanip.diagram): the classes and callbacks that are its Python cost per tick
+    "ref": (ReferenceGenerator, ("_calc_horizons", "_calc_now")),
+    "pg": (PreviewControlPG, ("_update", "_calc_bundle")),
+    "st": None,  # the sum of its subsystems below
     "st.force_error": (ForceErrorFilter, ("_update", "_calc_bundle")),
     "st.dcm_feedback": (DcmFeedback, ("_update", "_calc_bundle")),
     "st.net_wrench": (NetFootWrench, ("_calc",)),
-    "wrench_qp": (WrenchDistributionQP, ("_calc_bundle",)),
-    "foot_damping": (FootDampingControl, ("_update", "_calc_bundle")),
-    "diff_ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor",
-                                 "_calc_ff")),
-    "servo_targets": (ServoTargetInterpolator, ("_calc",)),
-    "estimator": (StateEstimator, ("_calc",)),
-    "ft_sensors": (ForceTorqueSensor, ("_calc",)),
-    "touchdown": (TouchdownDetector, ("_calc",)),
-    "hand_impedance": (HandImpedanceControl, ("_update", "_calc_bundle")),
-    "cart_observer": (ObjectObserver, ("_calc",)),
+    "qp": (WrenchDistributionQP, ("_calc_bundle",)),
+    "damping": (FootDampingControl, ("_update", "_calc_bundle")),
+    "ik": (DifferentialIK, ("_update", "_calc_desired", "_calc_q", "_calc_com_cmd", "_calc_err", "_calc_anchor",
+                            "_calc_ff")),
+    "servo": (ServoTargetInterpolator, ("_calc",)),
+    "est": (StateEstimator, ("_calc",)),
+    "ft": (ForceTorqueSensor, ("_calc",)),
+    "contact": (TouchdownDetector, ("_calc",)),
+    "impedance": (HandImpedanceControl, ("_update", "_calc_bundle")),
+    "object": (ObjectObserver, ("_calc",)),
     "loads": (WrenchLoads, ("_calc",)),
     "logger": (TickLogger, ("_record",)),
 }
@@ -96,12 +96,12 @@ class BlockTimer:
         """Median over ``ticks`` controller ticks of each block's exclusive time per tick [us] (0 for idle ticks)."""
         out = {}
         for block in BLOCKS:
-            if block == "stabilizer":
+            if block == "st":
                 continue
             per_tick = np.zeros(ticks)
             for k, v in self.samples.get(block, {}).items():
                 if 0 <= k < ticks:
                     per_tick[k] = v
             out[block] = float(np.median(per_tick) * 1e6)
-        out["stabilizer"] = sum(v for k, v in out.items() if k.startswith("st."))
+        out["st"] = sum(v for k, v in out.items() if k.startswith("st."))
         return out

@@ -13,8 +13,8 @@ A third run separates the physics of the motion from the controller: the plant a
 trajectory sources, the desired state and feed-forward torques the closed loop fed it at every plant step
 (``plant_replay_rtf``; the robot steps as in the closed loop, with no Python in the loop).
 
-``--scenario NAME`` times another scenario's closed loop against the same robot-and-floor plant; the plant-only model
-has no cart and no external loads, so for such scenarios the replay is skipped (reported as null).
+``--scenario NAME`` times another scenario's closed loop against its own world (the plant-only model is the closed
+loop's plant, robot and object, but has no external loads: for scenarios with them the replay is skipped, null).
 """
 
 import argparse
@@ -44,12 +44,12 @@ def plant_only_wall(cfg, duration: float, inputs=None) -> tuple[float, float]:
 
 def record_plant_inputs(cfg, duration: float):
     """Zero-order holds of the desired state and actuation the closed loop feeds its plant at each plant step, or
-    None when the scenario has a cart or external loads (the plant-only model has neither: no replay of its physics)."""
+    None when the scenario applies external loads (the plant-only model has none: no replay of its physics)."""
     from pydrake.systems.framework import EventStatus
     from pydrake.trajectories import PiecewisePolynomial
 
     loop = build_closed_loop(cfg)
-    if loop.cart is not None or "loads" in loop.systems or "hand_load" in loop.systems:
+    if "loads" in loop.systems or "hand_loads" in loop.systems:
         return None
     sim = Simulator(loop.diagram)
     ctx = loop.plant.GetMyContextFromRoot(sim.get_context())
@@ -130,7 +130,7 @@ def main(argv=None):
     print(f"plant only: real-time factor {res['plant_only_rtf']:.2f}; closed loop ({args.scenario}): "
           f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f} "
           f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f}); the plant replaying the closed loop's inputs: "
-          + (f"{res['plant_replay_rtf']:.2f}" if replay_walls else "not measured (cart or external loads)"))
+          + (f"{res['plant_replay_rtf']:.2f}" if replay_walls else "not measured (external loads)"))
     print("median exclusive time per 2 ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")

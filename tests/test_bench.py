@@ -49,10 +49,17 @@ def test_bench_reports_both_factors_their_ratio_and_the_blocks(tmp_path):
                                                                 rel=1e-12)
     assert res["closed_over_plant_wall_ratio"] > 1.0  # the controller costs something
     blocks = res["block_median_us_per_tick"]
-    assert blocks["stabilizer"] == pytest.approx(sum(v for k, v in blocks.items() if k.startswith("st.")))
-    assert min(blocks[k] for k in ("diff_ik", "estimator", "pattern_generator", "wrench_qp")) > 0.0
+    assert blocks["st"] == pytest.approx(sum(v for k, v in blocks.items() if k.startswith("st.")))
+    assert min(blocks[k] for k in ("ik", "est", "pg", "qp")) > 0.0
 
 
-def test_no_replay_where_the_plant_only_model_lacks_the_scenarios_cart():
+def test_the_plant_only_world_holds_the_object_and_its_grasp_and_replays_it_exactly():
+    """The plant-only world is the closed loop's (the cart, its floor regions, the hands' bushings), so the replay
+    reproduces a cart run's physics too; only external loads (test case 1's hand loads) have no replay."""
     cfg = load_scenario(resolve_scenario_path("cart_pushing"))
-    assert bench.record_plant_inputs(cfg, 0.01) is None
+    duration = 0.3
+    inputs = bench.record_plant_inputs(cfg, duration)
+    loop = build_closed_loop(cfg)
+    assert np.array_equal(_final_state(*build_plant_only(cfg, inputs), duration),
+                          _final_state(loop.diagram, loop.plant, duration))
+    assert bench.record_plant_inputs(load_scenario(resolve_scenario_path("test_case_1")), 0.01) is None

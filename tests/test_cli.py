@@ -59,7 +59,9 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
     monkeypatch.undo()
     assert main(["diagram", "stand", "--out", str(tmp_path / "dia")]) == 0
     dot = (tmp_path / "dia" / "stand.dot").read_text()
-    assert "stabilizer" in dot and "diff_ik" in dot and "wrench_qp" in dot
+    for block in ("ref", "pg", "est", "st", "qp", "damping", "ik", "ft", "contact", "servo"):  # Fig. 1, by name
+        assert f"name={block}\n" in dot, block
+    assert "Demultiplexer" not in dot  # each block's bundle slices are inside it: every drawn wire has a name
 
 
 def test_list_names_every_scenario(capsys):

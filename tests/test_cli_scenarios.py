@@ -28,4 +28,4 @@ def test_every_command_on(name, tmp_path, capfd):
     assert main(["compare", str(run), str(run), "--labels", "a,b", "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000
     assert main(["diagram", name, "--out", str(tmp_path / "dia")]) == 0
-    assert "stabilizer" in (tmp_path / "dia" / f"{name}.dot").read_text()
+    assert "zmp_command" in (tmp_path / "dia" / f"{name}.dot").read_text()  # named wires

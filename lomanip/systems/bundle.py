@@ -64,3 +64,33 @@ class BundleTaps:
             self._demux[key] = (demux, {n: i for i, n in enumerate(layout)})
         demux, index = self._demux[key]
         return demux.get_output_port(index[name])
+
+
+def as_block(name: str, system):
+    """``system`` as one named block of a diagram: itself when it declares no bundle, otherwise a Diagram named
+    ``name`` holding it and one ``Demultiplexer`` per bundle, exporting every input port and every named output
+    (bundle slices from the demultiplexer, other outputs from the system) under their names. A parent diagram's
+    picture then shows named wires, and a tick still pays one Python callback per bundle."""
+    layouts = getattr(system, "bundle_layouts", {})
+    if not layouts:
+        system.set_name(name)
+        return system
+    b = DiagramBuilder()
+    b.AddNamedSystem(name, system)
+    for i in range(system.num_input_ports()):
+        port = system.get_input_port(i)
+        b.ExportInput(port, port.get_name())
+    tapped = set()
+    for bundle, layout in layouts.items():
+        demux = b.AddNamedSystem(f"{bundle}_slices", Demultiplexer([sl.stop - sl.start for sl in layout.values()]))
+        b.Connect(system.GetOutputPort(bundle), demux.get_input_port())
+        for j, signal in enumerate(layout):
+            b.ExportOutput(demux.get_output_port(j), signal)
+        tapped |= set(layout) | {bundle}
+    for i in range(system.num_output_ports()):
+        port = system.get_output_port(i)
+        if port.get_name() not in tapped:
+            b.ExportOutput(port, port.get_name())
+    diagram = b.Build()
+    diagram.set_name(name)
+    return diagram

@@ -299,6 +299,10 @@ class DifferentialIK(LeafSystem):
     (started from the target, so without feedback it reproduces c'^d); 'track' tracks c'^d, dc'^d directly.
     """
 
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ()
+    LOGGED_FULL = ("com_command", "task_errors", "anchor_offset")
+
     def __init__(self, robot: Jvrc, cfg: IkConfig, dt: float, q0: np.ndarray, q_nominal: np.ndarray,
                  com0: np.ndarray):
         super().__init__()

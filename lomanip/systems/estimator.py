@@ -44,6 +44,11 @@ SIZES = {
 
 
 class StateEstimator(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("com", "dcm", "zmp", "foot_forces", "hand_wrenches", "gamma", "base_pose", "left_sole_pose",
+              "right_sole_pose")
+    LOGGED_FULL = ("com_vel", "left_cop", "right_cop", "kappa", "left_foot_wrench_sole", "right_foot_wrench_sole")
+
     def __init__(self, robot: Jvrc, omega: float):
         super().__init__()
         self.robot = robot

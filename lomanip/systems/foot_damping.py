@@ -75,6 +75,10 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
 
 
 class FootDampingControl(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ()
+    LOGGED_FULL = ("corrections",)
+
     def __init__(self, cfg: FootDampingConfig, dt: float):
         super().__init__()
         cfg.validate("damping")

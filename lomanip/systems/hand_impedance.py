@@ -43,6 +43,10 @@ def impedance_step(cfg: HandImpedanceConfig, dt: float, p: np.ndarray, dp: np.nd
 
 
 class HandImpedanceControl(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("offsets",)
+    LOGGED_FULL = ()
+
     def __init__(self, cfg: HandImpedanceConfig, dt: float):
         super().__init__()
         cfg.validate("hand_impedance")

@@ -64,22 +64,3 @@ class WrenchLoads(LeafSystem):
             out.append(force)
         output.set_value(out)
 
-
-def hand_loads(plant, robot, plan_cfg) -> list[tuple]:
-    """The HandLoad of the test cases: for each hand in contact, its reference and disturbance profiles (times
-    ``plan.hand_force_scale``) applied at its gripper point on the wrist sensor link, where the wrist F/T reads them.
-    The ReferenceGenerator knows the reference part only."""
-    from lomanip.plan import wrench_profile
-
-    out = []
-    for side in ("left", "right"):
-        hand = getattr(plan_cfg, f"{side}_hand")
-        if not hand.contact:
-            continue
-        scale = plan_cfg.hand_force_scale
-        profiles = [wrench_profile(hand.reference, scale), wrench_profile(hand.disturbance, scale)]
-        if all(p.is_zero for p in profiles):
-            continue
-        point = np.asarray(robot.model.hands[side].gripper_offset, float)
-        out.append((robot.hand_bodies[side], point, profiles))
-    return out

@@ -13,6 +13,10 @@ from lomanip.systems.bundle import declare_bundle
 
 
 class ObjectObserver(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("pose", "velocity")
+    LOGGED_FULL = ()
+
     def __init__(self):
         super().__init__()
         self._state = self.DeclareVectorInputPort("state", 13)

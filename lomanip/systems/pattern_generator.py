@@ -38,6 +38,10 @@ def planned_scale_offset(kappa: np.ndarray, gamma: np.ndarray, kappa_mode: str, 
 
 
 class PreviewControlPG(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("com", "dcm", "zmp", "ext_zmp", "kappa")
+    LOGGED_FULL = ("com_vel", "com_acc", "gamma")
+
     SIZES = {"com": 3, "com_vel": 3, "com_acc": 3, "dcm": 2, "ext_zmp": 2, "zmp": 2, "kappa": 1, "gamma": 2}
 
     def __init__(

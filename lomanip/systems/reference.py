@@ -12,7 +12,8 @@ Output ports (world frame, SI):
   (v, omega), ``contact_phase`` 2 (left, right in contact: 1.0 or 0.0), ``swing_remaining`` 2 (time left in each
   foot's swing, 0 in contact);
 - ``{left,right}_hand_pose`` 6, ``{left,right}_hand_wrench`` 6: the planned wrench acting on the robot in world,
-  Drake's spatial-force order (moment, force), zero when the hand is not in contact.
+  Drake's spatial-force order (moment, force), zero when the hand is not in contact;
+- ``object_pose`` 6 (x, y, z, roll, pitch, yaw): the manipulated object's planned pose, when there is one.
 """
 
 from __future__ import annotations
@@ -25,6 +26,11 @@ from lomanip.systems.bundle import declare_bundle
 
 
 class ReferenceGenerator(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("zmp_ref", "ext_zmp_ref", "kappa", "gamma", "contact_phase", "left_foot_pose", "right_foot_pose",
+              "left_hand_wrench", "right_hand_wrench", "left_hand_pose", "right_hand_pose")
+    LOGGED_FULL = ()
+
     def __init__(self, plan: ReferencePlan):
         super().__init__()
         self.plan = plan
@@ -53,6 +59,9 @@ class ReferenceGenerator(LeafSystem):
         for h in HANDS:
             now[f"{h}_hand_pose"] = plan.hands[h]["pose"]
             now[f"{h}_hand_wrench"] = hand_wrench[h]
+        if plan.object_pose is not None:
+            now["object_pose"] = plan.object_pose
+            self.LOGGED = self.LOGGED + ("object_pose",)
         # every "now" signal is a slice of one row of this table (one bundle, see lomanip.systems.bundle)
         columns = [a.reshape(len(a), -1) for a in now.values()]
         self._now = np.ascontiguousarray(np.concatenate(columns, axis=1))

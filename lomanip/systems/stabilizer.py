@@ -205,6 +205,11 @@ class NetFootWrench(LeafSystem):
 
 
 class DcmStabilizer(Diagram):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("zmp_command", "dcm_error", "com_target", "gamma_error", "gamma_error_low", "gamma_error_high")
+    LOGGED_FULL = ("dcm_target", "com_acc_command", "net_wrench", "gamma_measured", "kappa_measured",
+                   "gamma_error_high_rate")
+
     def __init__(self, st: StConfig, dt: float, mass: float, omega: float):
         super().__init__()
         st.validate("st")

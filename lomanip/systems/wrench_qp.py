@@ -36,6 +36,10 @@ _SIZES = {
 
 
 class WrenchDistributionQP(LeafSystem):
+    # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
+    LOGGED = ("saturated",)
+    LOGGED_FULL = ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop")
+
     def __init__(self, qp: WrenchQpConfig | None = None, robot: RobotConfig | None = None, ankle_offsets=None):
         """``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
         super().__init__()

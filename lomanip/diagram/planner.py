@@ -1,0 +1,56 @@
+"""The pattern-generation half of Fig. 1 alone: ReferenceGenerator -> PreviewControlPG, logged at the PG period."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from lomanip.config.scenario import ScenarioConfig
+from lomanip.diagram.blocks import Blocks, add_logging, collect_log, run_meta
+from lomanip.diagram.setup import scenario_setup
+from lomanip.logs import Log
+from lomanip.plan import ReferencePlan
+from lomanip.preview import preview_gains
+from lomanip.systems.logger import TickLogger
+from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
+from lomanip.systems.reference import ReferenceGenerator
+
+
+@dataclass
+class Planner:
+    diagram: Diagram
+    plan: ReferencePlan
+    logger: TickLogger
+
+
+def add_pattern_generation(blocks: Blocks, cfg: ScenarioConfig, plan: ReferencePlan) -> None:
+    """Blocks ``ref`` (the plan) and ``pg`` (preview control on the ext-ZMP), wired; the PG's initial CoM is on the
+    ext-ZMP it plans for at t = 0."""
+    gains = preview_gains(cfg.pg.dt, plan.omega, cfg.pg.horizon, cfg.pg.Q, cfg.pg.R)
+    kappa0, gamma0 = planned_scale_offset(plan.kappa[:1], plan.gamma[:1], cfg.pg.kappa, cfg.pg.hand_wrenches)
+    c0 = kappa0[0] * plan.zmp[0] - gamma0[0]
+    blocks.add("ref", ReferenceGenerator(plan))
+    blocks.add("pg", PreviewControlPG(gains, plan.com_height, c0, cfg.pg.kappa, cfg.pg.hand_wrenches))
+    for name in ("zmp_ref_horizon", "kappa_horizon", "gamma_horizon"):
+        blocks.connect(("ref", name), ("pg", name))
+
+
+def build_planner(cfg: ScenarioConfig) -> Planner:
+    """ReferenceGenerator -> PreviewControlPG with every signal they declare logged (the PG's full set)."""
+    setup = scenario_setup(cfg)
+    blocks = Blocks(DiagramBuilder())
+    add_pattern_generation(blocks, setup.cfg, setup.plan)
+    logger = add_logging(blocks, setup.cfg.pg.dt, extra={"pg": PreviewControlPG.LOGGED_FULL})
+    return Planner(blocks.builder.Build(), setup.plan, logger)
+
+
+def simulate_planner(cfg: ScenarioConfig, duration: float | None = None) -> Log:
+    """Run the planning diagram for ``duration`` (default: the scenario's) and return its log."""
+    planner = build_planner(cfg)
+    sim = Simulator(planner.diagram)
+    sim.Initialize()
+    # the logger samples at the tick's update, which runs when time moves past the tick: step half a tick more
+    sim.AdvanceTo((cfg.duration if duration is None else duration) + 0.5 * cfg.pg.dt)
+    return collect_log(planner.logger, run_meta(cfg, "planner"), planner.logger.GetMyContextFromRoot(sim.get_context()))

@@ -1,0 +1,87 @@
+"""The DcmStabilizer closing the loop around a reduced robot (LipmZmpLagPlant): the ST's own model of the robot,
+for tests of section V without the humanoid."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from lomanip.diagram.blocks import Blocks, add_logging, collect_log
+from lomanip.logs import Log
+from lomanip.systems.logger import TickLogger
+
+
+@dataclass
+class ReducedLoop:
+    """The DcmStabilizer closing the loop around a reduced robot (LipmZmpLagPlant)."""
+
+    diagram: Diagram
+    plant: object
+    stabilizer: object
+    logger: TickLogger
+
+    def simulate(self, duration: float) -> Log:
+        sim = Simulator(self.diagram)
+        sim.Initialize()
+        sim.AdvanceTo(duration)
+        return collect_log(self.logger, {"kind": "reduced"})
+
+
+def build_reduced_loop(
+    st,
+    dt: float,
+    mass: float,
+    com_height: float,
+    rho_plant: float,
+    hand_wrenches_fn,
+    kappa_desired: float = 1.0,
+    gamma_desired=(0.0, 0.0),
+    com_desired=(0.0, 0.0),
+    zmp_desired=(0.0, 0.0),
+    com0=(0.0, 0.0),
+    com_vel0=(0.0, 0.0),
+    plant_dt: float | None = None,
+) -> ReducedLoop:
+    """PG stand-in (constant desired signals) -> DcmStabilizer -> LipmZmpLagPlant -> back, with hand wrenches from
+    ``hand_wrenches_fn(t)`` acting on the plant and measured by the ST. Logs plant and ST signals every ``dt``."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from lomanip.dynamics import omega as lipm_omega
+    from lomanip.systems.reduced_models import HandWrenchSource, LipmZmpLagPlant
+    from lomanip.systems.stabilizer import DcmStabilizer
+
+    w = lipm_omega(com_height)
+    b = DiagramBuilder()
+    plant = b.AddNamedSystem(
+        "plant", LipmZmpLagPlant(mass, com_height, rho_plant, plant_dt or dt, com0, com_vel0, zmp0=zmp_desired)
+    )
+    st_sys = b.AddNamedSystem("st", DcmStabilizer(st, dt, mass, w))
+    hands = b.AddNamedSystem("hands", HandWrenchSource(hand_wrenches_fn))
+    desired = {
+        "com_desired": [*com_desired, com_height],
+        "com_vel_desired": [0.0, 0.0, 0.0],
+        "com_acc_desired": [0.0, 0.0, 0.0],
+        "zmp_desired": list(zmp_desired),
+        "kappa_desired": [kappa_desired],
+        "gamma_desired": list(gamma_desired),
+    }
+    desired["zmp_command_offset"] = [0.0, 0.0]
+    for name, value in desired.items():
+        src = b.AddNamedSystem(f"pg_{name}", ConstantVectorSource(value))
+        b.Connect(src.get_output_port(), st_sys.GetInputPort(name))
+    for name in ("com", "com_vel", "zmp"):
+        b.Connect(plant.GetOutputPort(name), st_sys.GetInputPort(name))
+    b.Connect(hands.get_output_port(), st_sys.GetInputPort("hand_wrenches"))
+    b.Connect(hands.get_output_port(), plant.GetInputPort("hand_wrenches"))
+    b.Connect(st_sys.GetOutputPort("zmp_command"), plant.GetInputPort("zmp_command"))
+    channels = {
+        "plant": ("com", "com_vel", "zmp", "dcm"),
+        "st": ("zmp_command", "dcm_error", "com_target", "dcm_target", "gamma_error", "gamma_error_low",
+               "gamma_error_high", "gamma_error_high_rate", "net_wrench", "com_acc_command"),
+    }
+    blocks = Blocks(b)
+    blocks.systems, blocks.owners = {"plant": plant, "st": st_sys}, {"plant": plant, "st": st_sys}
+    logger = add_logging(blocks, dt, extra=channels)
+    return ReducedLoop(b.Build(), plant, st_sys, logger)

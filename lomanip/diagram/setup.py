@@ -1,0 +1,124 @@
+"""What the controller knows before its first tick, from the config alone: the control robot, the object, the
+initial posture (hands on the object when it is held) and the reference plan."""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lomanip.config.controller import IkConfig
+from lomanip.config.scenario import ScenarioConfig
+from lomanip.config.schema import ConfigError
+from lomanip.objects import make_object
+from lomanip.plan import ObjectPlan, ReferencePlan, check_applied_hand_loads
+from lomanip.robot import FEET, HANDS, control_robot, load_robot_model, model_mass, nominal_configuration
+from lomanip.spatial import rotation_rpy, rpy_from_rotation
+
+GRASP_IK_ITERATIONS = 600
+GRASP_TOLERANCE = 2e-3  # m: a grasp point farther than this from its gripper after the IK is out of reach
+
+
+def scenario_mass(cfg: ScenarioConfig) -> float:
+    """The mass the controller plans with: ``robot.mass``, or the model's."""
+    return cfg.robot.mass if cfg.robot.mass > 0.0 else model_mass()
+
+
+@dataclass
+class ScenarioSetup:
+    cfg: ScenarioConfig  # with the initial feet midpoint the object's plan starts from
+    model: object  # RobotModel
+    ctrl: object  # Jvrc: the controller's kinematic model
+    mass: float
+    plan: ReferencePlan
+    q0: np.ndarray  # initial configuration of the robot
+    q_posture: np.ndarray  # the IK's posture target
+    object: object = None  # lomanip.objects.ManipulatedObject
+    object_pose0: np.ndarray | None = None  # its initial pose (6)
+    grasp_rotations: dict | None = None  # hand -> gripper orientation in the object frame
+
+    @property
+    def active_hands(self) -> list[float]:
+        """1.0 for each hand with a task (holding the object, or in contact), 0.0 otherwise."""
+        held = self.object.held_hands if self.object is not None else ()
+        return [float(h in held or getattr(self.cfg.plan, f"{h}_hand").contact) for h in HANDS]
+
+
+def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
+    """Load the robot and the object, solve the initial posture and plan every reference. Everything that can make a
+    plan impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out
+    of reach) raises a ConfigError naming the YAML field here, before any plant is built."""
+    model = load_robot_model(cfg.robot.model)
+    ctrl = control_robot(model)
+    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
+    obj = make_object(cfg)
+    start = obj.start_midpoint() if obj is not None else None
+    if start is not None:
+        cfg = copy.deepcopy(cfg)
+        cfg.plan.midpoint = [float(start[0]), float(start[1]), math.degrees(start[2])]
+    mid = (np.asarray(start, float) if start is not None else
+           np.array([cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2])]))
+    q0, q_posture = nominal_configuration(ctrl, mid), ctrl.q_nominal
+    pose0, rotations, object_plan = None, None, None
+    if obj is not None:
+        pose0 = obj.planned_pose(np.zeros(1), mid[None, :])[0]
+        q0, rotations = grasp_configuration(cfg, ctrl, obj, mid, pose0)
+        q_posture = q0
+        object_plan = ObjectPlan(obj, rotations)
+    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), obj=object_plan)
+    check_applied_hand_loads(cfg, plan)
+    return ScenarioSetup(cfg, model, ctrl, mass, plan, q0, q_posture, obj, pose0, rotations)
+
+
+def grasp_configuration(cfg: ScenarioConfig, ctrl, obj, mid: np.ndarray, pose0: np.ndarray):
+    """The robot's configuration with its grippers on the object's grasp points at the start (whole-body IK on the
+    control robot: feet beside each other at ``mid``, CoM over them, grippers keeping their nominal orientation),
+    and each gripper's orientation in the object frame. ConfigError when a grasp point is out of reach."""
+    from lomanip.systems.diff_ik import IkTargets, WholeBodyIK
+
+    q = nominal_configuration(ctrl, mid)
+    ik = WholeBodyIK(ctrl, IkConfig(), cfg.pg.dt, q)
+    ik.set_q(q)
+    feet = np.zeros((2, 6))
+    for i, s in enumerate(FEET):
+        p, _ = ik.frame_pose(f"{s}_sole")
+        feet[i, :3], feet[i, 5] = p, mid[2]
+    R_obj = rotation_rpy(pose0[3:])
+    points = obj.grasp_points()
+    hands, active, rotations = np.zeros((2, 6)), np.zeros(2, dtype=bool), {}
+    for i, s in enumerate(HANDS):
+        _, R = ik.frame_pose(f"{s}_gripper")
+        hands[i, 3:] = rpy_from_rotation(R)
+        if s in obj.held_hands:
+            hands[i, :3] = pose0[:3] + R_obj @ points[s]
+            active[i] = True
+            rotations[s] = R_obj.T @ R
+    targets = IkTargets(np.array([mid[0], mid[1], cfg.plan.com_height]), np.zeros(3), feet, np.zeros((2, 6)), hands,
+                        active, mid[2])
+    for _ in range(GRASP_IK_ITERATIONS):
+        q, _ = ik.step(q, targets)
+    ik.set_q(q)
+    for i, s in enumerate(HANDS):
+        if not active[i]:
+            continue
+        err = np.linalg.norm(ik.frame_pose(f"{s}_gripper")[0] - hands[i, :3])
+        if err > GRASP_TOLERANCE:
+            raise ConfigError(
+                f"{obj.reach_field}: the {s} grasp point {hands[i, :3].round(3).tolist()} is out of the {s} hand's "
+                f"reach (closest {err:.3f} m); change {obj.reach_field} or the object's grasp points"
+            )
+    return q, rotations
+
+
+def hand_defaults(robot, midpoint_deg) -> dict:
+    """The grippers' world poses (xyz rpy) in the nominal posture with the feet midpoint at ``midpoint_deg``."""
+    q = nominal_configuration(robot, (midpoint_deg[0], midpoint_deg[1], math.radians(midpoint_deg[2])))
+    ctx = robot.plant.CreateDefaultContext()
+    robot.plant.SetPositions(ctx, robot.instance, q)
+    out = {}
+    for h in HANDS:
+        X = robot.gripper_frames[h].CalcPoseInWorld(ctx)
+        out[h] = np.concatenate([X.translation(), rpy_from_rotation(X.rotation().matrix())])
+    return out

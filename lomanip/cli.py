@@ -105,9 +105,9 @@ def cmd_run(args) -> int:
               f"INTERRUPTED at {m['sim_time']:.2f} s" if m["interrupted"] else "no fall")
     print(f"{name}: {status}; dcm_error_rms {m['dcm_error_rms']:.4f} m, max tilt {m['max_base_tilt_deg']:.2f} deg, "
           f"real-time factor {m['realtime_factor']:.2f}; wrote {out}")
-    if "cart_final_error_m" in m:
-        print(f"cart: final error {m['cart_final_error_m']:.4f} m, max tilt {m['cart_max_tilt_deg']:.2f} deg, "
-              f"hand force error rms {m['hand_force_err_rms']:.2f} N")
+    if "object_final_error_m" in m:
+        print(f"{cfg.object.kind}: final error {m['object_final_error_m']:.4f} m, max tilt "
+              f"{m['object_max_tilt_deg']:.2f} deg, hand force error rms {m['hand_force_err_rms']:.2f} N")
     if m["interrupted"]:
         return EXIT_INTERRUPTED
     return EXIT_FELL if m["fell"] else EXIT_OK

@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 
-from lomanip.dynamics import GRAVITY
 from lomanip.logs import Log
 from lomanip.plan import point_in_convex_hull
 from lomanip.spatial import rotation_rpy
@@ -71,15 +70,16 @@ def foot_slip(log: Log, min_force: float = 50.0) -> float:
 
 def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_points: np.ndarray,
                         final_midpoint: np.ndarray) -> dict:
-    """Balance, tracking and timing metrics of a closed-loop run. ``base_offset``: the base position relative to the
-    feet midpoint in the nominal posture (midpoint frame); ``final_midpoint``: the plan's final feet midpoint (x, y,
-    yaw)."""
+    """Balance, tracking and timing metrics of a closed-loop run. ``base_offset``: the base's position relative to the
+    CoM in the initial configuration (start feet-midpoint frame); ``final_midpoint``: the plan's final feet midpoint
+    (x, y, yaw). The base's planned final place is the PG's final CoM plus that offset, turned with the final yaw (a
+    robot that leans against a load keeps its base where the lean puts it)."""
     base = log["est.base_pose"]
     settled = log.time >= min(0.5, log.time[-1])
     dcm_err = log["est.dcm"] - log["pg.dcm"]
     com_err = log["est.com"][:, :2] - log["pg.com"][:, :2]
     R = rotation_rpy((0.0, 0.0, final_midpoint[2]))
-    planned_base = final_midpoint[:2] + (R @ base_offset)[:2]
+    planned_base = log["pg.com"][-1, :2] + (R @ base_offset)[:2]
     yaw_err = math.degrees(math.atan2(math.sin(base[-1, 5] - final_midpoint[2]), math.cos(base[-1, 5] - final_midpoint[2])))
     wall = info.get("wall_time", float("nan"))
     return {
@@ -119,14 +119,17 @@ def window_mask(log: Log, start: float, end: float) -> np.ndarray:
 
 
 def force_phase_metrics(log: Log, start: float, end: float) -> dict:
-    """ZMP deviation from the reference foot ZMP, CoM offset from the feet midpoint (with the expected -gamma) and
-    the lateral CoM sway amplitude over a window."""
+    """Over a window: the ZMP's deviation from the reference foot ZMP; the CoM's mean offset in x and y from kappa
+    times the reference foot ZMP, the lean the hand wrenches ask for, whose expected value is the mean -gamma (eq. 9:
+    the CoM follows the ext-ZMP kappa z - gamma; the stepping's own sway averages out of both); the lateral CoM sway
+    amplitude about the feet midpoint."""
     m = window_mask(log, start, end)
     if not m.any():
         return {}
     dev = log["est.zmp"][m] - log["ref.zmp_ref"][m]
     mid = 0.5 * (log["ref.left_foot_pose"][m, :2] + log["ref.right_foot_pose"][m, :2])
     com = log["est.com"][m, :2]
+    lean = com - log["ref.kappa"][m, :1] * log["ref.zmp_ref"][m]
     sway = log["est.com"][m, 1] - mid[:, 1]
     return {
         "start": start,
@@ -135,8 +138,10 @@ def force_phase_metrics(log: Log, start: float, end: float) -> dict:
         "zmp_y_rms_dev": float(np.sqrt(np.mean(dev[:, 1] ** 2))),
         "zmp_x_peak_dev": float(np.abs(dev[:, 0]).max()),
         "zmp_y_peak_dev": float(np.abs(dev[:, 1]).max()),
-        "com_offset_x": float(np.mean(com[:, 0] - mid[:, 0])),
+        "com_offset_x": float(np.mean(lean[:, 0])),
         "expected_com_offset_x": float(np.mean(-log["ref.gamma"][m, 0])),
+        "com_offset_y": float(np.mean(lean[:, 1])),
+        "expected_com_offset_y": float(np.mean(-log["ref.gamma"][m, 1])),
         "com_sway_y_amp": float(0.5 * (sway.max() - sway.min())),
         "kappa_ref": float(np.mean(log["ref.kappa"][m, 0])),
     }
@@ -206,7 +211,8 @@ def analysis_metrics(log: Log, analysis) -> dict:
     if phases:
         out["force_phases"] = phases
         first = next(iter(phases.values()))
-        for k in ("zmp_x_rms_dev", "zmp_y_rms_dev", "zmp_x_peak_dev", "com_offset_x", "expected_com_offset_x"):
+        for k in ("zmp_x_rms_dev", "zmp_y_rms_dev", "zmp_x_peak_dev", "zmp_y_peak_dev", "com_offset_x",
+                  "expected_com_offset_x", "com_offset_y", "expected_com_offset_y"):
             if k in first:
                 out[k] = first[k]
         out["com_sway_y_amp"] = {name: p.get("com_sway_y_amp") for name, p in phases.items()}
@@ -219,80 +225,55 @@ def analysis_metrics(log: Log, analysis) -> dict:
     return out
 
 
-def region_of_cart(pose: np.ndarray, pad_points: np.ndarray, regions) -> list:
-    """For each cart pose row (x, y, z, roll, pitch, yaw), the index of the floor region that holds all the pads,
-    or -1 (pads over several regions, or off them)."""
-    c, s = np.cos(pose[:, 5]), np.sin(pose[:, 5])
-    px = pose[:, 0:1] + c[:, None] * pad_points[None, :, 0] - s[:, None] * pad_points[None, :, 1]
-    py = pose[:, 1:2] + s[:, None] * pad_points[None, :, 0] + c[:, None] * pad_points[None, :, 1]
-    out = np.full(pose.shape[0], -1)
-    for i, r in enumerate(regions):
-        half = 0.5 * np.asarray(r.size, float)
-        inside = (np.abs(px - r.center[0]) <= half[0]) & (np.abs(py - r.center[1]) <= half[1])
-        out[(out < 0) & inside.all(axis=1)] = i
-    return out
+def object_metrics(log: Log, held: tuple[str, ...] = ("left", "right")) -> dict:
+    """Metrics of the manipulated object, whatever its kind, from the observed pose ``object.pose`` against the
+    planned one ``ref.object_pose``:
 
-
-def region_friction_at(times: np.ndarray, region: int, cart_cfg) -> np.ndarray:
-    """The effective friction of region ``region`` over ``times``, with the scenario's friction changes."""
-    mu = np.full(times.size, float(cart_cfg.regions[region].friction))
-    name = cart_cfg.regions[region].name
-    for change in sorted(cart_cfg.friction_changes, key=lambda c: c.time):
-        if change.region == name:
-            mu[times >= change.time] = change.friction
-    return mu
-
-
-def cart_metrics(log: Log, cart_cfg, model, planned_pose, min_speed: float = 0.03) -> dict:
-    """The cart-pushing metrics. ``cart_cfg``: lomanip.config.CartConfig; ``model``: lomanip.config.CartModel;
-    ``planned_pose(t)``: the plan's cart origin (x, y, yaw) at times t (N, 3).
-
-    - ``cart_final_error_m``/``cart_final_yaw_error_deg``: the cart at the end of the log against the plan then;
-    - ``cart_max_tilt_deg``; ``hand_force_err_rms``: RMS over time and hands of |f_measured - f_reference| (N);
-    - ``regions``: in each floor region, over the samples where all pads are on it and the cart slides faster than
-      ``min_speed``, the mean pushing force along the motion (minus the measured hand forces on the robot) against
-      the cart's own dynamics mu N + m a, N = m g plus what the hands press down (the sensor chain check).
+    - ``object_final_error_m`` / ``object_final_yaw_error_deg``: the object at the end of the log against the plan
+      then; ``object_max_tilt_deg``;
+    - ``object_grasp_error_max_m`` / ``object_grasp_error_max_deg``: the largest deviation of the object's pose
+      relative to the measured hands that hold it (``held``) from the planned relative pose (how far it slips or
+      swings in the grasp; with one hand, relative to its position, the orientation against the plan's);
+    - ``hand_force_err_rms``: RMS over time and hands of |f_measured - f_reference| [N] (from 0.5 s on).
     """
-    pose = log["cart.pose"]
-    t = log.time
-    plan = np.asarray(planned_pose(t[-1:]))[0]
-    yaw_err = math.degrees(math.atan2(math.sin(pose[-1, 5] - plan[2]), math.cos(pose[-1, 5] - plan[2])))
-    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
+    pose, plan, t = log["object.pose"], log["ref.object_pose"], log.time
+    yaw_err = math.degrees(math.atan2(math.sin(pose[-1, 5] - plan[-1, 5]), math.cos(pose[-1, 5] - plan[-1, 5])))
+    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
     ref = np.stack([log["ref.left_hand_wrench"][:, 3:6], log["ref.right_hand_wrench"][:, 3:6]], axis=1)
     settled = t >= min(0.5, t[-1])
-    err = hands - ref
-    out = {
-        "cart_final_error_m": float(np.linalg.norm(pose[-1, :2] - plan[:2])),
-        "cart_final_yaw_error_deg": abs(yaw_err),
-        "cart_max_tilt_deg": float(tilt_deg(pose[:, 3:6]).max()),
+    err = hands[:, :, 6:9] - ref
+    index = {"left": 0, "right": 1}
+    measured_hands = [hands[:, index[h], :3] for h in held]
+    planned_hands = [log[f"ref.{h}_hand_pose"][:, :3] for h in held]
+    measured_grasp = _relative_to_hands(pose, *measured_hands)
+    planned_grasp = _relative_to_hands(plan, *planned_hands)
+    dp = np.linalg.norm(measured_grasp[0] - planned_grasp[0], axis=1)
+    dR = np.einsum("nji,njk->nik", measured_grasp[1], planned_grasp[1])
+    angle = np.degrees(np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)))
+    return {
+        "object_final_error_m": float(np.linalg.norm(pose[-1, :2] - plan[-1, :2])),
+        "object_final_yaw_error_deg": abs(yaw_err),
+        "object_max_tilt_deg": float(tilt_deg(pose[:, 3:6]).max()),
+        "object_grasp_error_max_m": float(dp.max()),
+        "object_grasp_error_max_deg": float(angle.max()),
         "hand_force_err_rms": float(np.sqrt(np.mean(np.sum(err[settled] ** 2, axis=2)))),
     }
-    vel = log["cart.velocity"][:, :2]
-    speed = np.linalg.norm(vel, axis=1)
-    acc = np.gradient(vel, t, axis=0)
-    direction = vel / np.maximum(speed, 1e-9)[:, None]
-    push = -np.sum(hands[:, :, :2], axis=1)  # on the cart, world xy
-    which = region_of_cart(pose, np.asarray(model.pad_points, float), cart_cfg.regions)
-    regions = {}
-    for i, r in enumerate(cart_cfg.regions):
-        m = (which == i) & (speed > min_speed)
-        if not m.any():
-            continue
-        mu = region_friction_at(t[m], i, cart_cfg)
-        normal = model.mass * GRAVITY + np.sum(hands[m, :, 2], axis=1)  # the hands press the cart down (or lift it)
-        friction = float(np.mean(mu * normal))
-        inertial = float(np.mean(model.mass * np.sum(acc[m] * direction[m], axis=1)))
-        measured = float(np.mean(np.sum(push[m] * direction[m], axis=1)))
-        expected = friction + inertial
-        regions[r.name] = {
-            "friction": float(np.mean(mu)),
-            "duration": float(np.count_nonzero(m) * (t[1] - t[0])) if t.size > 1 else 0.0,
-            "push_mean": measured,
-            "normal_force": float(np.mean(normal)),
-            "friction_part": friction,
-            "inertial_part": inertial,
-            "expected_push": expected,
-            "push_rel_error": (measured - expected) / expected if expected > 0 else float("nan"),
-        }
-    out["regions"] = regions
-    return out
+
+
+def _relative_to_hands(pose: np.ndarray, *hands: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The object's position (N, 3) and rotation (N, 3, 3) in the frame the hands span: with two, origin between
+    them, y from the right hand to the left, z as near the world's vertical as y allows; with one, at the hand with
+    the world's axes."""
+    R_wo = np.stack([rotation_rpy(row) for row in pose[:, 3:6]])
+    if len(hands) == 1:
+        return pose[:, :3] - hands[0], R_wo
+    left, right = hands
+    y = left - right
+    y /= np.maximum(np.linalg.norm(y, axis=1), 1e-12)[:, None]
+    z = np.array([0.0, 0.0, 1.0]) - y[:, 2:3] * y
+    z /= np.maximum(np.linalg.norm(z, axis=1), 1e-12)[:, None]
+    x = np.cross(y, z)
+    R_wh = np.stack([x, y, z], axis=2)  # columns: the hand frame's axes in world
+    origin = 0.5 * (left + right)
+    position = np.einsum("nji,nj->ni", R_wh, pose[:, :3] - origin)
+    return position, np.einsum("nji,njk->nik", R_wh, R_wo)

@@ -170,42 +170,36 @@ def plot_gamma_split(log: Log, path, title: str = "") -> Path:
     return _save(fig, path)
 
 
-def plot_cart(log: Log, path, title: str = "", cfg=None) -> Path:
-    """The cart-pushing panels (the paper's Figs. 12-13): cart position against its plan (with the floor regions the
-    cart is on), the pushing force along x (planned from the expected friction vs measured, per hand and summed),
-    gamma_bar and its split, and the CoM / ZMP / DCM errors against the PG."""
+def plot_object(log: Log, path, title: str = "", cfg=None) -> Path:
+    """The manipulation panels (the paper's Figs. 11-13): the object's position against its plan (with the floor
+    regions it is on), the hand forces on the robot summed over the hands (planned vs measured, per axis), gamma_bar
+    and its split, and the CoM / ZMP / DCM errors against the PG."""
     t = log.time
     fig, axes = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
     ax = axes[0]
-    pose = log["cart.pose"]
-    if cfg is not None and cfg.cart.waypoints:
-        from lomanip.object_plan import CartTrajectory, yaw_of_deg
-
-        plan = CartTrajectory(yaw_of_deg(cfg.cart.waypoints)).pose(t)
-        ax.plot(t, plan[:, 0], "k--", lw=0.8, label="planned x")
-        ax.plot(t, plan[:, 1], "k:", lw=0.8, label="planned y")
-        lo, hi = min(pose[:, :2].min(), plan[:, :2].min()) - 0.3, max(pose[:, :2].max(), plan[:, :2].max()) + 0.3
-        for r in cfg.cart.regions:
-            for edge in (r.center[0] - r.size[0] / 2, r.center[0] + r.size[0] / 2):
-                if lo < edge < hi:
-                    ax.axhline(edge, color="0.7", lw=0.6)
-            label_at = min(max(r.center[0], lo + 0.1), hi - 0.1)
-            ax.text(t[0], label_at, f" region {r.name}: mu {r.friction:g}", fontsize=7, va="center", color="0.4")
-        ax.set_ylim(lo, hi)
-    ax.plot(t, pose[:, 0], color="tab:red", lw=1.2, label="cart x")
-    ax.plot(t, pose[:, 1], color="tab:green", lw=1.2, label="cart y")
-    ax.set_ylabel("cart origin [m]\n(lines: region edges in x)")
+    pose, plan = log["object.pose"], log["ref.object_pose"]
+    ax.plot(t, plan[:, 0], "k--", lw=0.8, label="planned x")
+    ax.plot(t, plan[:, 1], "k:", lw=0.8, label="planned y")
+    lo, hi = min(pose[:, :2].min(), plan[:, :2].min()) - 0.3, max(pose[:, :2].max(), plan[:, :2].max()) + 0.3
+    for r in (cfg.floor.regions if cfg is not None else []):
+        for edge in (r.center[0] - r.size[0] / 2, r.center[0] + r.size[0] / 2):
+            if lo < edge < hi:
+                ax.axhline(edge, color="0.7", lw=0.6)
+        label_at = min(max(r.center[0], lo + 0.1), hi - 0.1)
+        ax.text(t[0], label_at, f" region {r.name}: mu {r.friction:g}", fontsize=7, va="center", color="0.4")
+    ax.set_ylim(lo, hi)
+    ax.plot(t, pose[:, 0], color="tab:red", lw=1.2, label="object x")
+    ax.plot(t, pose[:, 1], color="tab:green", lw=1.2, label="object y")
+    ax.set_ylabel("object origin [m]\n(lines: region edges in x)")
     ax.legend(loc="lower right", fontsize=7, ncol=4)
     ax.grid(alpha=0.3)
     ax = axes[1]
-    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
-    for h, hand in enumerate(("left", "right")):
-        ls = "-" if h == 0 else "--"
-        ax.plot(t, log[f"ref.{hand}_hand_wrench"][:, 3], ls, color="0.4", lw=0.8, label=f"{hand} planned f_x")
-        ax.plot(t, hands[:, h, 6], ls, color="tab:blue", lw=0.8, alpha=0.8, label=f"{hand} measured f_x")
-    ax.plot(t, log["ref.left_hand_wrench"][:, 3] + log["ref.right_hand_wrench"][:, 3], "k", lw=1.2, label="planned sum")
-    ax.plot(t, hands[:, :, 6].sum(axis=1), color="tab:red", lw=1.2, label="measured sum")
-    ax.set_ylabel("hand force on robot, x [N]")
+    measured = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9].sum(axis=1)
+    planned = log["ref.left_hand_wrench"][:, 3:6] + log["ref.right_hand_wrench"][:, 3:6]
+    for j, (axis, col) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
+        ax.plot(t, planned[:, j], "--", color=col, lw=0.9, alpha=0.7, label=f"planned f_{axis}")
+        ax.plot(t, measured[:, j], color=col, lw=1.1, label=f"measured f_{axis}")
+    ax.set_ylabel("hand forces on the robot,\nboth hands [N]")
     ax.legend(loc="lower left", fontsize=7, ncol=3)
     ax.grid(alpha=0.3)
     _gamma_split_panel(axes[2], t, log, "gamma error [m]", ncol=3)
@@ -272,6 +266,6 @@ def plot_run(run_dir) -> list[Path]:
     if cfg is not None and cfg.analysis.disturbance_windows:
         log.require(("st.gamma_error", "st.gamma_error_low", "st.gamma_error_high"), "the gamma split figure", where)
         out.append(plot_gamma_split(log, run_dir / "gamma_split.png", title))
-    if "cart.pose" in log:
-        out.append(plot_cart(log, run_dir / "cart.png", title, cfg))
+    if "object.pose" in log and "ref.object_pose" in log:
+        out.append(plot_object(log, run_dir / "object.png", title, cfg))
     return out

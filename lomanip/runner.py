@@ -13,38 +13,42 @@ import numpy as np
 from lomanip import config as cfgmod
 from lomanip.diagram import ClosedLoop, build_closed_loop
 from lomanip.logs import Log
-from lomanip.metrics import analysis_metrics, cart_metrics, closed_loop_metrics
+from lomanip.metrics import analysis_metrics, closed_loop_metrics, object_metrics
 from lomanip.outputs import OutputDir, check_output_dir
-from lomanip.robot import nominal_configuration
 
 
 def metric_inputs(loop: ClosedLoop) -> dict:
-    """What metrics need besides the log: the nominal base offset from the feet midpoint, the soles' contact points
-    and the plan's final feet midpoint."""
-    robot = loop.control_robot
-    q = nominal_configuration(robot, (0.0, 0.0, 0.0))
+    """What metrics need besides the log: the base's offset from the CoM in the initial configuration (in the start
+    feet-midpoint frame), the soles' contact points and the plan's final feet midpoint."""
+    robot, setup = loop.control_robot, loop.setup
+    ctx = robot.plant.CreateDefaultContext()
+    robot.plant.SetPositions(ctx, robot.instance, setup.q0)
+    com = robot.plant.CalcCenterOfMassPositionInWorld(ctx, [robot.instance])
+    base = robot.plant.EvalBodyPoseInWorld(ctx, robot.base_body).translation()
+    yaw0 = math.radians(setup.cfg.plan.midpoint[2])
+    c, s = math.cos(yaw0), math.sin(yaw0)
+    d = base - com
     steps = loop.plan.footsteps
     feet = steps.feet_before_step()[-1]
     mid = 0.5 * (feet["left"] + feet["right"])
     mid[2] = math.atan2(math.sin(feet["left"][2]) + math.sin(feet["right"][2]),
                         math.cos(feet["left"][2]) + math.cos(feet["right"][2]))
     return {
-        "base_offset": np.array([q[4], q[5], 0.0]),
+        "base_offset": np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], 0.0]),
         "sole_points": np.asarray(robot.model.sole_contact_points, float),
         "final_midpoint": mid,
     }
 
 
-def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConfig) -> dict:
+def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConfig, obj=None) -> dict:
+    """Every metric of metrics.json: the closed loop's, the analysis windows', and the object's (generic, then its
+    kind's own)."""
     m = closed_loop_metrics(log, info, inputs["base_offset"], inputs["sole_points"], inputs["final_midpoint"])
     m["interrupted"] = bool(info.get("interrupted", False))
     m.update(analysis_metrics(log, cfg.analysis))
-    if cfg.cart.enabled and "cart.pose" in log:
-        from lomanip.cart import load_cart_model
-        from lomanip.object_plan import CartTrajectory, yaw_of_deg
-
-        traj = CartTrajectory(yaw_of_deg(cfg.cart.waypoints))
-        m.update(cart_metrics(log, cfg.cart, load_cart_model(cfg.cart.model), traj.pose))
+    if obj is not None and "object.pose" in log:
+        m.update(object_metrics(log, obj.held_hands))
+        m.update(obj.metrics(log))
     return m
 
 
@@ -58,7 +62,7 @@ def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, prog
     log, info = loop.simulate(progress=progress, stop=stop)
     inputs = metric_inputs(loop)
     log.meta["metric_inputs"] = {k: np.asarray(v).tolist() for k, v in inputs.items()}
-    metrics = compute_metrics(log, info, inputs, cfg)
+    metrics = compute_metrics(log, info, inputs, cfg, loop.setup.object)
     if out is not None:
         write_run(out, log, cfg, metrics, plot)
     return log, metrics

@@ -6,11 +6,10 @@ import pytest
 
 from lomanip.cli import main
 from lomanip.logs import Log
-from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 SCENARIOS = ("cart_pushing", "cart_pushing_turn", "cart_pushing_high_friction", "cart_pushing_friction_change")
-MAIN_JOB_FILES = ("log.npz", "config.yaml", "metrics.json", "overview.png", "cart.png")
+MAIN_JOB_FILES = ("log.npz", "config.yaml", "metrics.json", "overview.png", "object.png")
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +21,8 @@ def main_job(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def runs(main_job):
-    out = {name: run(name) for name in SCENARIOS if name != "cart_pushing"}
+def runs(main_job, scenario_run):
+    out = {name: scenario_run(name) for name in SCENARIOS if name != "cart_pushing"}
     out["cart_pushing"] = (Log.load(main_job), json.loads((main_job / "metrics.json").read_text()))
     return out
 
@@ -33,7 +32,7 @@ def test_the_main_job_writes_its_log_config_metrics_and_figures(main_job):
         assert (main_job / name).stat().st_size > 1000, name
     log = Log.load(main_job)
     assert log.time[-1] == pytest.approx(23.0, abs=0.01)  # the whole scenario, no fall
-    assert "cart.pose" in log and "est.hand_wrenches" in log
+    assert "object.pose" in log and "est.hand_wrenches" in log
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -41,8 +40,8 @@ def test_pushes_the_cart_along_its_plan_without_falling(runs, name):
     m = runs[name][1]
     assert not m["fell"], m["fall_reason"]
     assert m["max_base_tilt_deg"] <= 5.0
-    assert m["cart_max_tilt_deg"] <= 5.0
-    assert m["cart_final_error_m"] <= 0.05
+    assert m["object_max_tilt_deg"] <= 5.0
+    assert m["object_final_error_m"] <= 0.05
     assert m["zmp_in_support_ratio"] >= 0.99
     assert m["foot_slip_m"] <= 0.01
 
@@ -78,3 +77,15 @@ def test_friction_change_at_run_time_reaches_the_hands(runs):
     after = push[(log.time > 11.0) & (log.time < 16.0)].mean()
     assert after / before == pytest.approx(3.0, rel=0.15)
     assert np.isfinite(m["hand_force_err_rms"]) and m["hand_force_err_rms"] > 5.0
+
+
+def test_a_heavier_cart_on_a_stickier_floor_set_by_command_line_overrides(scenario_run):
+    """20 kg (planned with too) on an actual 0.15 everywhere while the controller still expects 0.10: the robot
+    stands and brings the cart to its plan, and the wrist sensors measure the actual friction's push."""
+    _, m = scenario_run("cart_pushing", "object.actual.mass=20", "object.actual.friction=0.15")
+    assert not m["fell"]
+    assert m["object_final_error_m"] <= 0.05
+    for name, region in m["regions"].items():
+        assert region["friction"] == pytest.approx(0.15)
+        assert region["push_mean"] == pytest.approx(region["expected_push"], rel=0.05), name
+        assert region["push_mean"] >= 1.3 * 0.10 * 20.0 * 9.80665, name  # well above what the plan expects

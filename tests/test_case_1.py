@@ -2,17 +2,16 @@
 
 import pytest
 
-from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def runs():
+def runs(scenario_run):
     return {
-        "full": run("test_case_1"),
-        "ignore": run("test_case_1", "pg.hand_wrenches=ignore"),
-        "conventional": run("test_case_1", "pg.hand_wrenches=ignore", "st.force_error_compensation=false"),
+        "full": scenario_run("test_case_1"),
+        "ignore": scenario_run("test_case_1", "pg.hand_wrenches=ignore"),
+        "conventional": scenario_run("test_case_1", "pg.hand_wrenches=ignore", "st.force_error_compensation=false"),
     }
 
 
@@ -36,3 +35,19 @@ def test_pg_ignoring_hand_wrenches_lets_the_zmp_deviate_during_the_ramp(runs):
 def test_conventional_stack_falls_or_deviates_3x(runs):
     _, m = runs["conventional"]
     assert m["fell"] or m["zmp_x_rms_dev"] >= 3.0 * runs["full"][1]["zmp_x_rms_dev"]
+
+
+def sideways(sign: str) -> list[str]:
+    level = f"[{{time: 1.0, ramp: 1.0, force: [0.0, {sign}30.0, 0.0]}}]"
+    return [f"plan.{h}_hand.reference.levels={level}" for h in ("left", "right")]
+
+
+@pytest.mark.parametrize("sign", ["", "-"], ids=["+y", "-y"])
+def test_a_sideways_push_leans_the_com_by_minus_gamma_y(scenario_run, sign):
+    """The same 30 N per hand along +y or -y: the CoM leans sideways by -gamma_y (mean over the force phase, the
+    stepping's own sway averaged out), within 5 %."""
+    _, m = scenario_run("test_case_1", *sideways(sign))
+    assert not m["fell"]
+    assert abs(m["expected_com_offset_y"]) > 0.05
+    assert m["com_offset_y"] == pytest.approx(m["expected_com_offset_y"], rel=0.05)
+    assert abs(m["com_offset_x"]) <= 0.005

@@ -9,7 +9,6 @@ import pytest
 
 from lomanip.config import StConfig
 from lomanip.metrics import force_error_response
-from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 VARIANTS = {
@@ -21,8 +20,8 @@ VARIANTS = {
 
 
 @pytest.fixture(scope="module")
-def results():
-    return {name: run("cart_pushing", *sets) for name, sets in VARIANTS.items()}
+def results(scenario_run):
+    return {name: scenario_run("cart_pushing", *sets) for name, sets in VARIANTS.items()}
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +34,7 @@ def test_the_full_method_and_every_ablation_push_the_cart(runs):
     do topple the uncompensated robot), and each brings the cart to its plan."""
     for name, m in runs.items():
         assert not m["fell"], (name, m["fall_time"], m["fall_reason"])
-        assert m["cart_final_error_m"] <= 0.05, name
+        assert m["object_final_error_m"] <= 0.05, name
 
 
 def test_compensation_shrinks_the_stabilizers_own_dcm_error(runs):

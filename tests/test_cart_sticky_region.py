@@ -4,16 +4,15 @@ compensation is what keeps the robot up; without it the robot falls there."""
 import numpy as np
 import pytest
 
-from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def runs():
+def runs(scenario_run):
     return {
-        "full": run("cart_pushing_sticky_region"),
-        "no_compensation": run("cart_pushing_sticky_region", "st.force_error_compensation=false"),
+        "full": scenario_run("cart_pushing_sticky_region"),
+        "no_compensation": scenario_run("cart_pushing_sticky_region", "st.force_error_compensation=false"),
     }
 
 
@@ -31,8 +30,8 @@ def test_the_full_method_pushes_the_cart_through_the_sticky_region(runs):
     log, m = runs["full"]
     assert not m["fell"], m["fall_reason"]
     assert m["max_base_tilt_deg"] <= 5.0
-    assert m["cart_max_tilt_deg"] <= 5.0
-    assert m["cart_final_error_m"] <= 0.05
+    assert m["object_max_tilt_deg"] <= 5.0
+    assert m["object_final_error_m"] <= 0.05
     # the hands really pushed several times the planned force there, and the sensor chain measured the cart's dynamics
     b = m["regions"]["b"]
     assert b["duration"] >= 0.5

@@ -2,14 +2,13 @@
 
 import pytest
 
-from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def runs():
-    return {"full": run("test_case_2"), "kappa_one": run("test_case_2", "pg.kappa=one")}
+def runs(scenario_run):
+    return {"full": scenario_run("test_case_2"), "kappa_one": scenario_run("test_case_2", "pg.kappa=one")}
 
 
 def test_full_method_does_not_fall(runs):

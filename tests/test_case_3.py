@@ -2,15 +2,14 @@
 
 import pytest
 
-from scenario_runs import run
 
 pytestmark = pytest.mark.slow
 PERIODS = ("2s", "5s", "10s")
 
 
 @pytest.fixture(scope="module")
-def runs():
-    return {"on": run("test_case_3"), "off": run("test_case_3", "st.force_error_compensation=false")}
+def runs(scenario_run):
+    return {"on": scenario_run("test_case_3"), "off": scenario_run("test_case_3", "st.force_error_compensation=false")}
 
 
 def window(runs, which, name):

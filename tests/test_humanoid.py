@@ -3,21 +3,13 @@
 import numpy as np
 import pytest
 
-from lomanip.config import load_scenario, resolve_scenario_path
 from lomanip.metrics import tilt_deg
-from lomanip.overrides import apply_overrides
-from lomanip.runner import run_scenario
 
 pytestmark = pytest.mark.slow
 
 
-def run(name, *sets, data=None):
-    cfg = load_scenario(resolve_scenario_path(name)) if data is None else load_scenario(data=data)
-    return run_scenario(apply_overrides(cfg, list(sets)))
-
-
-def test_stand_10s():
-    log, m = run("stand")
+def test_stand_10s(scenario_run):
+    log, m = scenario_run("stand")
     assert not m["fell"]
     com = log["est.com"]
     assert np.linalg.norm(com[-1] - com[0]) <= 0.005
@@ -25,9 +17,9 @@ def test_stand_10s():
     assert log.time[-1] >= 10.0 - 1e-9
 
 
-def test_push_100N_for_0p1s_while_standing():
+def test_push_100N_for_0p1s_while_standing(scenario_run):
     push = lambda t, f: f"{{time: {t}, ramp: 0.0, force: {f}}}"  # noqa: E731
-    log, m = run("stand", data=f"""
+    log, m = scenario_run("stand", data=f"""
 duration: 6.0
 plan: {{footsteps: {{kind: none}}}}
 sim:
@@ -54,8 +46,8 @@ sim:
     assert np.abs(log["st.dcm_error"][-1]).max() < 0.005
 
 
-def test_step_in_place_20s():
-    log, m = run("step_in_place")
+def test_step_in_place_20s(scenario_run):
+    log, m = scenario_run("step_in_place")
     assert not m["fell"]
     assert log.time[-1] >= 20.0 - 1e-9
     assert m["zmp_in_support_ratio"] >= 0.99
@@ -64,8 +56,8 @@ def test_step_in_place_20s():
     assert m["max_base_tilt_deg"] <= 5.0
 
 
-def test_walk_2m_then_turn_90deg():
-    log, m = run("walk")
+def test_walk_2m_then_turn_90deg(scenario_run):
+    log, m = scenario_run("walk")
     assert not m["fell"]
     assert m["final_base_error_m"] <= 0.05
     assert m["final_base_yaw_error_deg"] <= 5.0

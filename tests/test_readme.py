@@ -1,0 +1,24 @@
+"""The README's task examples are complete: each loads as it stands and runs in the closed loop."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from lomanip.config import load_scenario
+from lomanip.runner import run_scenario
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+EXAMPLES = re.findall(r"```yaml\n(.*?)```", README.read_text(), flags=re.S)
+
+
+def test_the_readme_has_its_task_examples():
+    assert len(EXAMPLES) >= 2
+
+
+@pytest.mark.parametrize("text", EXAMPLES, ids=[f"example{i}" for i in range(len(EXAMPLES))])
+def test_a_readme_example_loads_and_runs(text):
+    cfg = load_scenario(data=text)
+    cfg.duration = 2.0
+    _, m = run_scenario(cfg)
+    assert not m["fell"] and m["zmp_in_support_ratio"] >= 0.99

@@ -64,7 +64,8 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     pose0, rotations, object_plan = None, None, None
     if obj is not None:
         pose0 = obj.planned_pose(np.zeros(1), mid[None, :])[0]
-        q0, rotations = grasp_configuration(cfg, ctrl, obj, mid, pose0)
+        com0 = initial_com(cfg, obj, mid, pose0, mass)
+        q0, rotations = grasp_configuration(cfg, ctrl, obj, mid, pose0, com0)
         q_posture = q0
         object_plan = ObjectPlan(obj, rotations)
     plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), obj=object_plan)
@@ -72,10 +73,33 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     return ScenarioSetup(cfg, model, ctrl, mass, plan, q0, q_posture, obj, pose0, rotations)
 
 
-def grasp_configuration(cfg: ScenarioConfig, ctrl, obj, mid: np.ndarray, pose0: np.ndarray):
+def initial_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, mass: float) -> np.ndarray:
+    """The PG's CoM at t = 0 (xy): on the ext-ZMP kappa z - gamma (9) of the object's planned wrenches at rest at the
+    start, with the feet's ZMP at ``mid``, under the PG's ablation switches; so the robot starts leaning as the plan
+    does (a held box pulls it forward from the first tick)."""
+    from lomanip.dynamics import zmp_scale_offset_arrays
+    from lomanip.systems.pattern_generator import planned_scale_offset
+
+    times = np.arange(3) * cfg.pg.dt
+    poses = np.repeat(pose0[None, :], times.size, axis=0)
+    wrenches = obj.planned_hand_wrenches(times, poses)
+    R = rotation_rpy(pose0[3:])
+    points = obj.grasp_points()
+    held = [h for h in HANDS if h in obj.held_hands]
+    positions = np.array([[pose0[:3] + R @ points[h] for h in held]])
+    forces = cfg.plan.hand_force_scale * np.array([[wrenches[h][0][0] for h in held]])
+    moments = cfg.plan.hand_force_scale * np.array([[wrenches[h][1][0] for h in held]])
+    kappa, gamma = zmp_scale_offset_arrays(mass, positions, forces, moments, 0.0, check=False)
+    kappa, gamma = planned_scale_offset(kappa, gamma, cfg.pg.kappa, cfg.pg.hand_wrenches)
+    return kappa[0] * mid[:2] - gamma[0]
+
+
+def grasp_configuration(cfg: ScenarioConfig, ctrl, obj, mid: np.ndarray, pose0: np.ndarray,
+                        com0: np.ndarray | None = None):
     """The robot's configuration with its grippers on the object's grasp points at the start (whole-body IK on the
-    control robot: feet beside each other at ``mid``, CoM over them, grippers keeping their nominal orientation),
-    and each gripper's orientation in the object frame. ConfigError when a grasp point is out of reach."""
+    control robot: feet beside each other at ``mid``, CoM at ``com0`` (default: over ``mid``), grippers keeping
+    their nominal orientation), and each gripper's orientation in the object frame. ConfigError when a grasp point is
+    out of reach."""
     from lomanip.systems.diff_ik import IkTargets, WholeBodyIK
 
     q = nominal_configuration(ctrl, mid)
@@ -95,7 +119,8 @@ def grasp_configuration(cfg: ScenarioConfig, ctrl, obj, mid: np.ndarray, pose0: 
             hands[i, :3] = pose0[:3] + R_obj @ points[s]
             active[i] = True
             rotations[s] = R_obj.T @ R
-    targets = IkTargets(np.array([mid[0], mid[1], cfg.plan.com_height]), np.zeros(3), feet, np.zeros((2, 6)), hands,
+    com = mid[:2] if com0 is None else com0
+    targets = IkTargets(np.array([com[0], com[1], cfg.plan.com_height]), np.zeros(3), feet, np.zeros((2, 6)), hands,
                         active, mid[2])
     for _ in range(GRASP_IK_ITERATIONS):
         q, _ = ik.step(q, targets)

@@ -50,6 +50,12 @@ GROUPS = {
     "cart_pushing_turn": [("cart_pushing_turn", [])],
     "cart_pushing_high_friction": [("cart_pushing_high_friction", [])],
     "cart_pushing_friction_change": [("cart_pushing_friction_change", [])],
+    "carry_box": [
+        ("carry_box", []),
+        ("carry_box_heavy", []),
+        ("carry_box_heavy-kappa_one", ["pg.kappa=one"]),
+        ("carry_box_heavy-pg_ignores_hands", ["pg.hand_wrenches=ignore"]),
+    ],
     "cart_pushing_sticky_region": [
         ("cart_pushing_sticky_region", []),
         ("cart_pushing_sticky_region-no_compensation", ["st.force_error_compensation=false"]),
@@ -67,9 +73,10 @@ RUN_FIGURES = {
     "test_case_2-overview.png": ("test_case_2", "overview.png"),
     "test_case_3-overview.png": ("test_case_3", "overview.png"),
     "test_case_3-gamma_split.png": ("test_case_3", "gamma_split.png"),
-    "cart_pushing-cart.png": ("cart_pushing", "cart.png"),
-    "cart_pushing_turn-cart.png": ("cart_pushing_turn", "cart.png"),
-    "cart_pushing_friction_change-cart.png": ("cart_pushing_friction_change", "cart.png"),
+    "cart_pushing-object.png": ("cart_pushing", "object.png"),
+    "cart_pushing_turn-object.png": ("cart_pushing_turn", "object.png"),
+    "cart_pushing_friction_change-object.png": ("cart_pushing_friction_change", "object.png"),
+    "carry_box_heavy-object.png": ("carry_box_heavy", "object.png"),
     "plan_demo.png": (PLAN, "plan.png"),
 }
 # overlays (lomanip compare), written to OUT/<name> and copied to DOCS/: name -> [(label, legend)]
@@ -318,7 +325,7 @@ def cart_table(results: dict, labels: list[str]) -> str:
             rows.append([f"`{label}`", switches_cell(label), fell_cell(m)] + ["-"] * 8)
             continue
         rows.append([f"`{label}`", switches_cell(label), fell_cell(m), fmt(m["max_base_tilt_deg"], 3),
-                     fmt(m["cart_final_error_m"], 2), fmt(m["cart_max_tilt_deg"], 2), fmt(m["hand_force_err_rms"], 3),
+                     fmt(m["object_final_error_m"], 2), fmt(m["object_max_tilt_deg"], 2), fmt(m["hand_force_err_rms"], 3),
                      fmt(m["dcm_error_rms"], 3), fmt(m["dcm_error_st_rms"], 3), fmt(m["dcm_error_balance_rms"], 3),
                      fmt(m["zmp_error_rms"], 3)])
     return table(["run", "switches", "fell", "base tilt [deg]", "cart final err [m]", "cart tilt [deg]",
@@ -326,11 +333,16 @@ def cart_table(results: dict, labels: list[str]) -> str:
                   "ZMP err RMS [m]"], rows)
 
 
+def expected_friction(cfg: dict):
+    """The object-floor friction a scenario's controller expects (None when the config does not say)."""
+    return ((cfg.get("object") or {}).get("expected") or {}).get("friction")
+
+
 def friction_cell(cfg: dict, name: str, mean: float) -> str:
     """A region's effective friction, with its changes from the scenario's config when it has any."""
-    cart = cfg.get("cart") or {}
-    region = next((r for r in cart.get("regions") or [] if r.get("name") == name), None)
-    changes = [c for c in cart.get("friction_changes") or [] if c.get("region") == name]
+    floor = cfg.get("floor") or {}
+    region = next((r for r in floor.get("regions") or [] if r.get("name") == name), None)
+    changes = [c for c in floor.get("friction_changes") or [] if c.get("region") == name]
     if region is None or not changes:
         return f"{mean:.2f}"
     steps = " -> ".join([f"{region['friction']:.2f}"] + [f"{c['friction']:.2f} at {c['time']:g} s" for c in changes])
@@ -438,7 +450,7 @@ def test_case_3_prose(r, c, ctx) -> str:
 
 
 def cart_prose(r, c, ctx) -> str:
-    exp = (c.get("cart_pushing", {}).get("cart") or {}).get("expected_friction")
+    exp = expected_friction(c.get("cart_pushing", {}))
     full, off, both = r["cart_pushing"], r["cart_pushing-no_compensation"], r["cart_pushing-both_off"]
     sticky_off = r["cart_pushing_sticky_region-no_compensation"]
     b_off = ratio(off["dcm_error_balance_rms"], full["dcm_error_balance_rms"])
@@ -453,7 +465,7 @@ def cart_prose(r, c, ctx) -> str:
         zmp = "goes further than its command (`lomanip.metrics.force_error_response`)"
     fallen = [f"`{label}`" for label in labels_of(["cart_pushing", "cart_pushing_turn", "cart_pushing_high_friction",
                                                     "cart_pushing_friction_change"]) if r[label]["fell"]]
-    worst = max(r[label]["cart_final_error_m"] for label in labels_of(["cart_pushing"]) if not r[label]["fell"])
+    worst = max(r[label]["object_final_error_m"] for label in labels_of(["cart_pushing"]) if not r[label]["fell"])
     head = (f"{'No run here falls' if not fallen else ', '.join(fallen) + ' fell'}; the full method and its ablations "
             f"bring the cart to within {1000 * worst:.0f} mm of its plan.")
     if exp is not None:
@@ -471,7 +483,7 @@ def cart_prose(r, c, ctx) -> str:
 
 def sticky_prose(r, c, ctx) -> str:
     full, off = r["cart_pushing_sticky_region"], r["cart_pushing_sticky_region-no_compensation"]
-    exp = (c.get("cart_pushing_sticky_region", {}).get("cart") or {}).get("expected_friction")
+    exp = expected_friction(c.get("cart_pushing_sticky_region", {}))
     regions = full.get("regions") or {}
     text = f"With compensation the robot {falls_or_stands(full)}"
     if regions:
@@ -481,6 +493,40 @@ def sticky_prose(r, c, ctx) -> str:
                  f"{f', expected {exp:.2f}' if exp is not None else ''}) its hands push {rb['push_mean']:.0f} N on "
                  f"average (mu N + m a = {rb['expected_push']:.0f} N)")
     text += f". Without compensation it {falls_or_stands(off)}."
+    return text
+
+
+def carry_table(results: dict, labels: list[str]) -> str:
+    rows = []
+    for label in labels:
+        m = results[label]
+        if m["fell"]:
+            rows.append([f"`{label}`", switches_cell(label), fell_cell(m)] + ["-"] * 7)
+            continue
+        rows.append([f"`{label}`", switches_cell(label), fell_cell(m), fmt(m["max_base_tilt_deg"], 3),
+                     fmt(m.get("object_grasp_error_max_m"), 2), fmt(m.get("object_grasp_error_max_deg"), 2),
+                     f"{fmt(m['final_base_error_m'], 2)} / {fmt(m['final_base_yaw_error_deg'], 2)}",
+                     fmt(m["dcm_error_rms"], 3), fmt(m["dcm_error_st_rms"], 3), fmt(m.get("zmp_y_rms_dev"), 3)])
+    return table(["run", "switches", "fell", "max base tilt [deg]", "box in the grasp, max [m]", "... [deg]",
+                  "final base err [m] / yaw [deg]", "DCM err RMS vs PG [m]", "vs ST target [m]",
+                  "lateral ZMP dev RMS [m]"], rows)
+
+
+def carry_prose(r, c, ctx) -> str:
+    light, heavy = r["carry_box"], r["carry_box_heavy"]
+    k1, ign, walk = r["carry_box_heavy-kappa_one"], r["carry_box_heavy-pg_ignores_hands"], r["walk"]
+    kappa = heavy["force_phases"]["walk"]["kappa_ref"]
+    worst = max(light["object_grasp_error_max_m"], heavy["object_grasp_error_max_m"])
+    text = (f"Carrying the box the robot {falls_or_stands(light)} (5 kg) and {falls_or_stands(heavy)} (15 kg, "
+            f"kappa {kappa:.2f}); the box stays within {1000 * worst:.0f} mm of its planned place in the grasp. The DCM "
+            f"error against the ST's own target is {1000 * light['dcm_error_st_rms']:.1f} and "
+            f"{1000 * heavy['dcm_error_st_rms']:.1f} mm RMS, against {1000 * walk['dcm_error_rms']:.1f} mm walking "
+            f"without a box. With the heavy box and kappa forced to 1 in the PG the robot {falls_or_stands(k1)}")
+    if not k1["fell"]:
+        text += f" (lateral ZMP deviation {ratio(k1['zmp_y_rms_dev'], heavy['zmp_y_rms_dev']):.1f}x)"
+    text += (f"; with the PG blind to the box the ST carries its weight as force error alone: the robot "
+             f"{falls_or_stands(ign)}, its DCM {ratio(ign['dcm_error_rms'], heavy['dcm_error_rms']):.0f}x as far from "
+             f"the PG's and its lateral ZMP deviation {ratio(ign['zmp_y_rms_dev'], heavy['zmp_y_rms_dev']):.1f}x.")
     return text
 
 
@@ -525,8 +571,15 @@ SECTIONS = [
             "measure against the cart's own dynamics mu N + m a. `tests/test_cart_pushing.py` and "
             "`tests/test_cart_ablations.py` assert the bounds.",
             [_t(cart_table), region_table], cart_prose,
-            ["cart_pushing-cart.png", "cart_pushing-compare.png", "cart_pushing_turn-cart.png",
-             "cart_pushing_friction_change-cart.png"]),
+            ["cart_pushing-object.png", "cart_pushing-compare.png", "cart_pushing_turn-object.png",
+             "cart_pushing_friction_change-object.png"]),
+    Section("Carrying a box", "carrying-a-box", ["carry_box", "walk"],
+            "JVRC-1 carries a box (`models/box.yaml`, a free body held by both grippers from the start) 0.3 m in front "
+            "at chest height while it walks 2 m and turns 90 deg: `walk`'s footsteps with the box's pose in the plan's "
+            "walking frame. The planned hand wrenches are the box's weight and inertial force, so kappa = 1 + m / M "
+            "while it is carried. Ablations on the 15 kg box: kappa forced to 1 in the PG, and the PG blind to the "
+            "box. `tests/test_carry_box.py` asserts the bounds.",
+            [_t(carry_table)], carry_prose, ["carry_box_heavy-object.png"]),
     Section("A larger force error: the sticky region", "a-larger-force-error-the-sticky-region",
             ["cart_pushing_sticky_region"],
             "`cart_pushing` with a middle region far stickier than expected, so that the hands push several times the "

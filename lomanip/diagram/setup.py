@@ -76,7 +76,7 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
 def initial_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, mass: float) -> np.ndarray:
     """The PG's CoM at t = 0 (xy): on the ext-ZMP kappa z - gamma (9) of the object's planned wrenches at rest at the
     start, with the feet's ZMP at ``mid``, under the PG's ablation switches; so the robot starts leaning as the plan
-    does (a held box pulls it forward from the first tick)."""
+    does (an object held in front pulls it forward from the first tick)."""
     from lomanip.dynamics import zmp_scale_offset_arrays
     from lomanip.systems.pattern_generator import planned_scale_offset
 

@@ -171,8 +171,8 @@ def plot_gamma_split(log: Log, path, title: str = "") -> Path:
 
 
 def plot_object(log: Log, path, title: str = "", cfg=None) -> Path:
-    """The manipulation panels (the paper's Figs. 11-13): the object's position against its plan (with the floor
-    regions it is on), the hand forces on the robot summed over the hands (planned vs measured, per axis), gamma_bar
+    """The manipulation panels (the paper's Figs. 11-13): the object's position and yaw against its plan (with the
+    floor regions it is on), each hand's force on the robot in the object's frame (planned vs measured), gamma_bar
     and its split, and the CoM / ZMP / DCM errors against the PG."""
     t = log.time
     fig, axes = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
@@ -191,15 +191,26 @@ def plot_object(log: Log, path, title: str = "", cfg=None) -> Path:
     ax.plot(t, pose[:, 0], color="tab:red", lw=1.2, label="object x")
     ax.plot(t, pose[:, 1], color="tab:green", lw=1.2, label="object y")
     ax.set_ylabel("object origin [m]\n(lines: region edges in x)")
-    ax.legend(loc="lower right", fontsize=7, ncol=4)
     ax.grid(alpha=0.3)
+    yaw_ax = ax.twinx()
+    yaw_ax.plot(t, np.degrees(np.unwrap(plan[:, 5])), ":", color="tab:purple", lw=0.8, label="planned yaw")
+    yaw_ax.plot(t, np.degrees(np.unwrap(pose[:, 5])), color="tab:purple", lw=1.0, label="yaw")
+    yaw_ax.set_ylabel("yaw [deg]", color="tab:purple")
+    lines = ax.get_legend_handles_labels()
+    more = yaw_ax.get_legend_handles_labels()
+    ax.legend(lines[0] + more[0], lines[1] + more[1], loc="lower right", fontsize=7, ncol=3)
     ax = axes[1]
-    measured = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9].sum(axis=1)
-    planned = log["ref.left_hand_wrench"][:, 3:6] + log["ref.right_hand_wrench"][:, 3:6]
-    for j, (axis, col) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
-        ax.plot(t, planned[:, j], "--", color=col, lw=0.9, alpha=0.7, label=f"planned f_{axis}")
-        ax.plot(t, measured[:, j], color=col, lw=1.1, label=f"measured f_{axis}")
-    ax.set_ylabel("hand forces on the robot,\nboth hands [N]")
+    # each hand's force on the robot in the object's planned frame: along its heading, across it, and vertical
+    c, s = np.cos(plan[:, 5]), np.sin(plan[:, 5])
+    measured = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
+    for h, (hand, ls) in enumerate((("left", "-"), ("right", "--"))):
+        planned = log[f"ref.{hand}_hand_wrench"][:, 3:6]
+        for name, col, f in (("along", "tab:red", lambda w: c * w[:, 0] + s * w[:, 1]),
+                             ("across", "tab:green", lambda w: -s * w[:, 0] + c * w[:, 1]),
+                             ("vertical", "tab:blue", lambda w: w[:, 2])):
+            ax.plot(t, f(planned), ls, color=col, lw=0.8, alpha=0.5)
+            ax.plot(t, f(measured[:, h]), ls, color=col, lw=1.1, label=f"{hand} {name}")
+    ax.set_ylabel("hand force on the robot [N]\n(object frame; thin: planned)")
     ax.legend(loc="lower left", fontsize=7, ncol=3)
     ax.grid(alpha=0.3)
     _gamma_split_panel(axes[2], t, log, "gamma error [m]", ncol=3)

@@ -48,7 +48,7 @@ def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConf
     m.update(analysis_metrics(log, cfg.analysis))
     if obj is not None and "object.pose" in log:
         m.update(object_metrics(log, obj.held_hands))
-        m.update(obj.metrics(log))
+        m.update(obj.metrics(log, inputs))
     return m
 
 

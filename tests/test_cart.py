@@ -153,7 +153,7 @@ def test_bad_object_configs_name_the_field(yaml, match):
 
 
 @pytest.mark.parametrize("yaml,match", [
-    ("object: {kind: crate}", r"object\.kind: must be one of \['none', 'box', 'cart'"),
+    ("object: {kind: crate}", r"object\.kind: must be one of \['none', 'bobbin', 'box', 'cart'"),
     ("object: {kind: cart}", r"object\.waypoints: a cart needs at least 2 waypoints"),
     ("object: {kind: cart, waypoints: [[1, 0.65, 0, 0], [4, 1.0, 0, 0]], params: {wheels: 4}}",
      r"object\.params: a cart object takes no params"),

@@ -65,7 +65,7 @@ def test_a_kind_defined_in_a_test_runs_in_the_closed_loop(dumbbell):
 def test_an_unknown_kind_is_named():
     from lomanip.config import ConfigError
 
-    with pytest.raises(ConfigError, match=r"object\.kind: must be one of \['none', 'box', 'cart'\], got 'crate'"):
+    with pytest.raises(ConfigError, match=r"object\.kind: must be one of \['none', 'bobbin', 'box', 'cart'\], got 'crate'"):
         make_object(load_scenario(data="object: {kind: crate}"))
 
 

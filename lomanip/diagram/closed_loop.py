@@ -142,7 +142,8 @@ def build_closed_loop(cfg: ScenarioConfig, zmp_offset=None) -> ClosedLoop:
     add_hand_chain(blocks, setup)
     add_loads(blocks, setup, world)
     if world.object is not None:
-        blocks.add("object", ObjectObserver())
+        instance = world.object.instance
+        blocks.add("object", ObjectObserver(world.plant.num_positions(instance), world.plant.num_velocities(instance)))
         builder.Connect(world.plant.get_state_output_port(world.object.instance), blocks.inp("object", "state"))
     logger = add_logging(blocks, setup.cfg.pg.dt, full=setup.cfg.sim.log == "full")
     return ClosedLoop(setup.cfg, builder.Build(), world, setup, blocks.systems, logger)

@@ -36,6 +36,6 @@ def make_object(scenario) -> ManipulatedObject | None:
 
 
 # the shipped kinds register themselves
-from lomanip.objects import box, cart  # noqa: E402,F401
+from lomanip.objects import bobbin, box, cart  # noqa: E402,F401
 
 __all__ = ["KINDS", "ManipulatedObject", "ObjectParams", "PlantHandles", "make_object", "register"]

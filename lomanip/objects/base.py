@@ -151,6 +151,47 @@ class ManipulatedObject:
         return SpatialInertia.MakeFromCentralInertia(params.mass, np.asarray(params.com, float), central)
 
     # ------------------------------------------------------------------ results
-    def metrics(self, log) -> dict:
-        """Metrics of this kind beyond lomanip.metrics.object_metrics."""
+    def metrics(self, log, inputs: dict | None = None) -> dict:
+        """Metrics of this kind beyond lomanip.metrics.object_metrics (``inputs``: what lomanip.runner.metric_inputs
+        gives, e.g. the soles' contact points)."""
         return {}
+
+
+class FollowedObject(ManipulatedObject):
+    """An object the robot follows: it moves through ``object.waypoints`` [t, x, y, yaw_deg] (its origin; a clamped
+    cubic spline per stretch between rests), the feet start and stay ``object.follow_distance`` behind it, and a
+    step the limits forbid names the waypoint the object reaches too fast. ``height``: the object frame's height."""
+
+    reach_field = "object.follow_distance"
+    height: float = 0.0
+
+    def __init__(self, scenario: ScenarioConfig):
+        super().__init__(scenario)
+        from lomanip.objects.planning import WaypointTrajectory, yaw_of_deg
+
+        if len(self.cfg.waypoints) < 2:
+            raise ConfigError(f"object.waypoints: a {self.kind} needs at least 2 waypoints [t, x, y, yaw_deg], got "
+                              f"{self.cfg.waypoints}")
+        self.trajectory = WaypointTrajectory(yaw_of_deg(self.cfg.waypoints))
+
+    def start_midpoint(self) -> np.ndarray:
+        from lomanip.objects.planning import follow_midpoint
+
+        return follow_midpoint(self.trajectory.pose(self.trajectory.start)[0], self.cfg.follow_distance)
+
+    def footsteps(self, limits):
+        from lomanip.objects.planning import follow_footsteps
+
+        fs = self.scenario.plan.footsteps
+        return follow_footsteps(self.trajectory, self.cfg.follow_distance, fs.start_time, fs.step_duration,
+                                fs.double_support_ratio, fs.swing_height, limits, fs.zmp_inward_offset)
+
+    def footstep_error_field(self, landing_time: float) -> str:
+        times = self.trajectory.waypoints[:, 0]
+        k = int(min(np.searchsorted(times, landing_time - 1e-9), len(times) - 1))
+        return f"object.waypoints[{max(k, 1)}]: the {self.kind} moves too fast for the feet to follow"
+
+    def planned_pose(self, times, walking_frame):
+        from lomanip.objects.planning import planar_to_pose
+
+        return planar_to_pose(self.trajectory.pose(times), self.height)

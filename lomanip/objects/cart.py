@@ -14,10 +14,9 @@ import numpy as np
 from lomanip.config.schema import Section, num, rows, vector
 from lomanip.dynamics import GRAVITY
 from lomanip.objects import register
-from lomanip.objects.base import HANDS, ManipulatedObject, ObjectParams, PlantHandles
+from lomanip.objects.base import HANDS, FollowedObject, ObjectParams, PlantHandles
 from lomanip.objects.floor import ContactSpec, friction_over_time, region_index, regions_of
-from lomanip.objects.planning import (WaypointTrajectory, follow_footsteps, follow_midpoint, planar_to_pose,
-                                      ramp_window, yaw_of_deg)
+from lomanip.objects.planning import ramp_window
 
 
 @dataclass
@@ -43,43 +42,17 @@ class CartModel(Section):
 
 
 @register
-class Cart(ManipulatedObject):
+class Cart(FollowedObject):
     kind = "cart"
     model_schema = CartModel
     default_model = "cart"
     rests_on_floor = True
-    reach_field = "object.follow_distance"
-
-    def __init__(self, scenario):
-        super().__init__(scenario)
-        from lomanip.config.schema import ConfigError
-
-        if len(self.cfg.waypoints) < 2:
-            raise ConfigError(f"object.waypoints: a cart needs at least 2 waypoints [t, x, y, yaw_deg], got "
-                              f"{self.cfg.waypoints}")
-        self.trajectory = WaypointTrajectory(yaw_of_deg(self.cfg.waypoints))
 
     def model_params(self) -> ObjectParams:
         m = self.model
         return ObjectParams(m.mass, np.asarray(m.com, float), np.asarray(m.box_size, float), None, m.floor_friction)
 
     # ------------------------------------------------------------------ planning
-    def start_midpoint(self) -> np.ndarray:
-        return follow_midpoint(self.trajectory.pose(self.trajectory.start)[0], self.cfg.follow_distance)
-
-    def footsteps(self, limits):
-        fs = self.scenario.plan.footsteps
-        return follow_footsteps(self.trajectory, self.cfg.follow_distance, fs.start_time, fs.step_duration,
-                                fs.double_support_ratio, fs.swing_height, limits, fs.zmp_inward_offset)
-
-    def footstep_error_field(self, landing_time: float) -> str:
-        times = self.trajectory.waypoints[:, 0]
-        k = int(min(np.searchsorted(times, landing_time - 1e-9), len(times) - 1))
-        return f"object.waypoints[{max(k, 1)}]: the cart moves too fast for the feet to follow"
-
-    def planned_pose(self, times, walking_frame):
-        return planar_to_pose(self.trajectory.pose(times))
-
     def grasp_points(self):
         return {h: np.asarray(p, float) for h, p in zip(HANDS, self.model.grasp_points)}
 
@@ -116,7 +89,7 @@ class Cart(ManipulatedObject):
         return PlantHandles(instance, body, pads)
 
     # ------------------------------------------------------------------ results
-    def metrics(self, log, min_speed: float = 0.03) -> dict:
+    def metrics(self, log, inputs: dict | None = None, min_speed: float = 0.03) -> dict:
         """``regions``: in each floor region, over the samples where all pads are on it and the cart slides faster
         than ``min_speed``, the mean pushing force along the motion (minus the measured hand forces on the robot)
         against the cart's own dynamics mu N + m a, N = m g plus what the hands press down (the sensor chain

@@ -18,7 +18,9 @@ from lomanip.spatial import rotation_rpy, rpy_from_rotation
 @dataclass
 class WaypointTrajectory:
     """Planar pose (x, y, yaw) through ``waypoints`` (K, 4): t, x, y, yaw [rad]; a clamped cubic spline (at rest at
-    both ends), held before the first and after the last waypoint."""
+    both ends) through each stretch between rests, held before the first and after the last waypoint. Two
+    consecutive waypoints with the same pose are a rest: the object stops at the first and starts again at the
+    second."""
 
     waypoints: np.ndarray
 
@@ -31,7 +33,13 @@ class WaypointTrajectory:
         w = w.copy()
         w[:, 3] = np.unwrap(w[:, 3])
         self.waypoints = w
-        self._spline = scipy.interpolate.CubicSpline(w[:, 0], w[:, 1:], bc_type="clamped")
+        rests = [i + 1 for i in range(len(w) - 1) if np.array_equal(w[i, 1:], w[i + 1, 1:])]
+        self._stretches = []
+        for part in np.split(w, rests):
+            if len(part) >= 2:
+                spline = scipy.interpolate.CubicSpline(part[:, 0], part[:, 1:], bc_type="clamped")
+                self._stretches.append((float(part[0, 0]), float(part[-1, 0]), spline))
+        self._spline = self._stretches[0][2] if len(self._stretches) == 1 else None
 
     @property
     def start(self) -> float:
@@ -41,22 +49,32 @@ class WaypointTrajectory:
     def end(self) -> float:
         return float(self.waypoints[-1, 0])
 
+    def _evaluate(self, t, order: int) -> np.ndarray:
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        if self._spline is not None:  # one stretch
+            out = self._spline(np.clip(tt, self.start, self.end), order)
+            if order:
+                out[(tt < self.start) | (tt > self.end)] = 0.0
+            return out
+        # several: each time in its stretch, or held where the last stretch before it ended
+        out = np.zeros((tt.size, 3))
+        for i, (t0, t1, spline) in enumerate(self._stretches):
+            later = self._stretches[i + 1][0] if i + 1 < len(self._stretches) else np.inf
+            mine = np.flatnonzero((tt >= (t0 if i else -np.inf)) & (tt < later))
+            out[mine] = spline(np.clip(tt[mine], t0, t1), order)
+            if order:
+                out[mine[(tt[mine] < t0) | (tt[mine] > t1)]] = 0.0
+        return out
+
     def pose(self, t) -> np.ndarray:
         """(N, 3) poses at times t."""
-        tt = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.start, self.end)
-        return self._spline(tt)
+        return self._evaluate(t, 0)
 
     def velocity(self, t) -> np.ndarray:
-        tt = np.atleast_1d(np.asarray(t, dtype=float))
-        v = self._spline(np.clip(tt, self.start, self.end), 1)
-        v[(tt < self.start) | (tt > self.end)] = 0.0
-        return v
+        return self._evaluate(t, 1)
 
     def acceleration(self, t) -> np.ndarray:
-        tt = np.atleast_1d(np.asarray(t, dtype=float))
-        a = self._spline(np.clip(tt, self.start, self.end), 2)
-        a[(tt < self.start) | (tt > self.end)] = 0.0
-        return a
+        return self._evaluate(t, 2)
 
 
 def yaw_of_deg(w) -> np.ndarray:

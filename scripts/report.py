@@ -56,6 +56,10 @@ GROUPS = {
         ("carry_box_heavy-kappa_one", ["pg.kappa=one"]),
         ("carry_box_heavy-pg_ignores_hands", ["pg.hand_wrenches=ignore"]),
     ],
+    "bobbin_rolling": [
+        ("bobbin_rolling", []),
+        ("bobbin_rolling-conventional", ["pg.hand_wrenches=ignore", "st.force_error_compensation=false"]),
+    ],
     "cart_pushing_sticky_region": [
         ("cart_pushing_sticky_region", []),
         ("cart_pushing_sticky_region-no_compensation", ["st.force_error_compensation=false"]),
@@ -77,6 +81,8 @@ RUN_FIGURES = {
     "cart_pushing_turn-object.png": ("cart_pushing_turn", "object.png"),
     "cart_pushing_friction_change-object.png": ("cart_pushing_friction_change", "object.png"),
     "carry_box_heavy-object.png": ("carry_box_heavy", "object.png"),
+    "bobbin_rolling-object.png": ("bobbin_rolling", "object.png"),
+    "bobbin_rolling-overview.png": ("bobbin_rolling", "overview.png"),
     "plan_demo.png": (PLAN, "plan.png"),
 }
 # overlays (lomanip compare), written to OUT/<name> and copied to DOCS/: name -> [(label, legend)]
@@ -530,6 +536,42 @@ def carry_prose(r, c, ctx) -> str:
     return text
 
 
+def bobbin_table(results: dict, labels: list[str]) -> str:
+    rows = []
+    for label in labels:
+        m = results[label]
+        if m["fell"]:
+            rows.append([f"`{label}`", switches_cell(label), fell_cell(m)] + ["-"] * 9)
+            continue
+        rows.append([f"`{label}`", switches_cell(label), fell_cell(m), fmt(m["max_base_tilt_deg"], 3),
+                     f"{fmt(m['object_final_error_m'], 2)} / {fmt(m['object_final_yaw_error_deg'], 2)}",
+                     fmt(m.get("rim_slip_straight_m"), 2),
+                     f"{fmt(m.get('turn_lateral_force_measured_n'), 3)} ({fmt(m.get('turn_lateral_force_planned_n'), 3)})",
+                     fmt(m.get("turn_zmp_in_support_ratio"), 4), fmt(m["zmp_in_support_ratio"], 4),
+                     fmt(m["zmp_error_rms"], 3), fmt(m["dcm_error_balance_rms"], 3)])
+    return table(["run", "switches", "fell", "max base tilt [deg]", "bobbin final err [m] / yaw [deg]",
+                  "rim slip, straight [m]", "sideways force per hand in the turn [N] (planned)",
+                  "ZMP in support, turn", "... all run", "ZMP err RMS [m]", "DCM err vs balance [m]"], rows)
+
+
+def bobbin_prose(r, c, ctx) -> str:
+    full, conv = r["bobbin_rolling"], r["bobbin_rolling-conventional"]
+    text = (f"The robot {falls_or_stands(full)}; the bobbin rolls the straight part with "
+            f"{1000 * full['rim_slip_straight_m']:.1f} mm of rim slip and ends {100 * full['object_final_error_m']:.1f} cm "
+            f"and {full['object_final_yaw_error_deg']:.1f} deg from its plan. In the turn the hands push sideways "
+            f"{full['turn_lateral_force_measured_n']:.0f} N each where the plan asks "
+            f"{full['turn_lateral_force_planned_n']:.0f} N, and the ZMP stays in the support "
+            f"{100 * full['turn_zmp_in_support_ratio']:.2f} % of the turn. With the PG blind to the hand wrenches and "
+            f"no compensation the robot {falls_or_stands(conv)}")
+    if not conv["fell"]:
+        text += (f", but its ZMP is in the support only {100 * conv['zmp_in_support_ratio']:.1f} % of the run "
+                 f"({100 * conv['turn_zmp_in_support_ratio']:.1f} % of the turn), its ZMP error is "
+                 f"{ratio(conv['zmp_error_rms'], full['zmp_error_rms']):.1f}x, its base tilt "
+                 f"{ratio(conv['max_base_tilt_deg'], full['max_base_tilt_deg']):.1f}x and its DCM's distance from "
+                 f"balance {ratio(conv['dcm_error_balance_rms'], full['dcm_error_balance_rms']):.1f}x the full method's")
+    return text + "."
+
+
 def _t(fn):
     return lambda results, configs, labels: fn(results, labels)
 
@@ -580,6 +622,14 @@ SECTIONS = [
             "while it is carried. Ablations on the 15 kg box: kappa forced to 1 in the PG, and the PG blind to the "
             "box. `tests/test_carry_box.py` asserts the bounds.",
             [_t(carry_table)], carry_prose, ["carry_box_heavy-object.png"]),
+    Section("Rolling a bobbin", "rolling-a-bobbin", ["bobbin_rolling"],
+            "The paper's Fig. 11: a large bobbin (`models/bobbin.yaml`: 60 kg, flanges 1.1 m across and 0.5 m apart) "
+            "standing on its flange rims is rolled straight, then turned in place while the robot steps sideways "
+            "around it. The hands hold a yoke that turns on the bobbin's axle, so the rims roll under the hands. "
+            "Rolling straight takes little force (no rolling resistance, the inertia only); turning slides the rims, "
+            "which takes mu M g w / 2 of yaw torque, from sideways hand forces. Ablation: the conventional stack. "
+            "`tests/test_bobbin.py` asserts the bounds and checks the bobbin's model alone.",
+            [_t(bobbin_table)], bobbin_prose, ["bobbin_rolling-object.png", "bobbin_rolling-overview.png"]),
     Section("A larger force error: the sticky region", "a-larger-force-error-the-sticky-region",
             ["cart_pushing_sticky_region"],
             "`cart_pushing` with a middle region far stickier than expected, so that the hands push several times the "

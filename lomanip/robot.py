@@ -214,11 +214,9 @@ def add_sole_contact(plant, model: RobotModel, foot_bodies: dict, contact: str, 
     return ids
 
 
-def add_floor(plant, friction: float = 1.0, hydroelastic: bool = False, name: str = "floor",
-              box=(20.0, 20.0, 1.0), center=(0.0, 0.0)):
-    """A flat floor (a box whose top face is z = 0) welded to the world; returns its GeometryId."""
-    from pydrake.geometry import AddContactMaterial, AddRigidHydroelasticProperties, Box, ProximityProperties
-    from pydrake.math import RigidTransform
+def floor_properties(friction: float = 1.0, hydroelastic: bool = False):
+    """Proximity properties of the robot's floor (and of terrain it stands on)."""
+    from pydrake.geometry import AddContactMaterial, AddRigidHydroelasticProperties, ProximityProperties
     from pydrake.multibody.plant import CoulombFriction
 
     props = ProximityProperties()
@@ -226,8 +224,18 @@ def add_floor(plant, friction: float = 1.0, hydroelastic: bool = False, name: st
                        properties=props)
     if hydroelastic:
         AddRigidHydroelasticProperties(resolution_hint=0.1, properties=props)
+    return props
+
+
+def add_floor(plant, friction: float = 1.0, hydroelastic: bool = False, name: str = "floor",
+              box=(20.0, 20.0, 1.0), center=(0.0, 0.0)):
+    """A flat floor (a box whose top face is z = 0) welded to the world; returns its GeometryId."""
+    from pydrake.geometry import Box
+    from pydrake.math import RigidTransform
+
     X = RigidTransform([center[0], center[1], -box[2] / 2])
-    return plant.RegisterCollisionGeometry(plant.world_body(), X, Box(*box), name, props)
+    return plant.RegisterCollisionGeometry(plant.world_body(), X, Box(*box), name,
+                                           floor_properties(friction, hydroelastic))
 
 
 def nominal_joint_positions(robot: Jvrc) -> dict[str, float]:

@@ -17,7 +17,7 @@ from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, I
                                            WrenchQpConfig)
 from lomanip.config.models import FootModel, HandModel, RobotConfig, RobotModel
 from lomanip.config.objects import (FloorConfig, FloorRegionConfig, FrictionChangeConfig, GraspConfig, ObjectConfig,
-                                    ObjectParamsConfig)
+                                    ObjectParamsConfig, TerrainConfig)
 from lomanip.config.paths import DIAGRAMS_DIR, MODELS_DIR, REPO_ROOT
 from lomanip.config.plan import (FootstepEntryConfig, FootstepsConfig, HandConfig, PlanConfig, StepLimitsConfig,
                                      WrenchLevelConfig, WrenchProfileConfig, WrenchSinusoidConfig)
@@ -31,7 +31,7 @@ __all__ = [
     "AnalysisConfig", "BodyLoadConfig", "ConfigError", "DIAGRAMS_DIR", "FloorConfig", "FloorRegionConfig",
     "FootDampingConfig", "FootModel", "FootstepEntryConfig", "FootstepsConfig", "FrictionChangeConfig", "GraspConfig",
     "HandConfig", "HandImpedanceConfig", "HandModel", "IkConfig", "MODELS_DIR", "ObjectConfig", "ObjectParamsConfig",
-    "PgConfig", "PlanConfig", "REPO_ROOT",
+    "PgConfig", "PlanConfig", "REPO_ROOT", "TerrainConfig",
     "RobotConfig", "RobotModel", "ScenarioConfig", "SimConfig", "StConfig", "StepLimitsConfig", "WindowConfig",
     "WrenchLevelConfig", "WrenchProfileConfig", "WrenchQpConfig", "WrenchSinusoidConfig", "dump_scenario",
     "load_model", "load_scenario", "load_typed", "resolve_scenario_path", "scenario_names", "validate",

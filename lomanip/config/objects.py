@@ -94,15 +94,34 @@ class FrictionChangeConfig(Section):
 
 
 @dataclass
+class TerrainConfig(Section):
+    """A piece of floor above z = 0, in the plant only (the controller keeps planning on flat ground): a slab of
+    ``size`` (xy, along and across ``direction_deg``) whose top passes ``height`` above ``center`` and rises by
+    ``slope_deg`` along ``direction_deg`` (a step when the slope is 0). Both the robot's soles and the object's
+    contacts touch it; for the object it has the friction of the floor region under its centre."""
+
+    name: str = ""
+    center: list[float] = vector([0.0, 0.0], -X_MAX, X_MAX, "m")
+    size: list[float] = vector([1.0, 1.0], 0.0, 100.0, "m", lo_open=True)
+    height: float = num(0.0, 0.0, 0.2, "m")
+    slope_deg: float = num(0.0, -15.0, 15.0, "deg")
+    direction_deg: float = num(0.0, -360.0, 360.0, "deg")
+
+
+@dataclass
 class FloorConfig(Section):
-    """The floor an object slides or rolls on: ``regions`` with their effective friction (none: one region named
-    'floor' under the whole scene, with the object's actual friction), and ``friction_changes`` during the run. The
+    """The floor: ``regions`` an object slides or rolls on, with their effective friction (none: one region named
+    'floor' under the whole scene, with the object's actual friction), ``friction_changes`` during the run, and
+    ``terrain``: steps and slopes above z = 0 that the robot and the object both stand on (the plant's only). The
     robot's own floor is ``sim.floor_friction``."""
 
     regions: list[FloorRegionConfig] = sections(max_items=100)
     friction_changes: list[FrictionChangeConfig] = sections(max_items=1000)
+    terrain: list[TerrainConfig] = sections(max_items=100)
 
     def check(self, path: str) -> None:
+        for i, piece in enumerate(self.terrain):
+            require(bool(piece.name), f"{path}.terrain[{i}].name", "must be a non-empty name", piece.name)
         names: set[str] = set() if self.regions else {DEFAULT_REGION}
         for i, r in enumerate(self.regions):
             require(bool(r.name) and r.name not in names, f"{path}.regions[{i}].name",

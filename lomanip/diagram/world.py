@@ -10,10 +10,10 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from lomanip.config.scenario import ScenarioConfig
-from lomanip.config.schema import ConfigError
 from lomanip.diagram.setup import ScenarioSetup, scenario_setup
-from lomanip.objects.floor import add_regions, check_regions, regions_of, set_region_friction
-from lomanip.robot import HANDS, add_floor, add_jvrc
+from lomanip.objects.floor import (add_regions, add_terrain_piece, check_regions, contact_properties, region_friction,
+                                   region_index, regions_of, set_region_friction)
+from lomanip.robot import HANDS, add_floor, add_jvrc, floor_properties
 
 
 @dataclass
@@ -40,10 +40,14 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
     )
     robot = add_jvrc(plant, setup.model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
                      stiffness=cfg.sim.foot_contact_stiffness, dissipation=cfg.sim.foot_contact_dissipation)
-    floor_id = add_floor(plant, cfg.sim.floor_friction, hydroelastic=cfg.sim.contact == "hydroelastic")
+    hydroelastic = cfg.sim.contact == "hydroelastic"
+    robot_floor = [add_floor(plant, cfg.sim.floor_friction, hydroelastic=hydroelastic)]
+    robot_floor += [add_terrain_piece(plant, piece, f"terrain_{piece.name}",
+                                      floor_properties(cfg.sim.floor_friction, hydroelastic))
+                    for piece in cfg.floor.terrain]
     world = World(plant, scene_graph, robot)
     obj = setup.object
-    contact = None
+    contact, object_floor = None, []
     if obj is not None:
         world.object = obj.add_to_plant(plant)
         world.bushings = add_grasp(plant, robot, world.object.body, obj, setup.grasp_rotations, cfg.object.grasp)
@@ -53,6 +57,13 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
             check_regions(regions, cfg.floor, contact,
                           "object.actual.friction" if cfg.object.actual.friction is not None else "floor.regions")
             world.regions = add_regions(plant, regions, contact)
+            # the terrain again for the object, with the friction of the region under each piece's centre
+            for piece in cfg.floor.terrain:
+                at = region_index(np.array([[piece.center[0], piece.center[1], 0.0, 0.0, 0.0, 0.0]]),
+                                  np.zeros((1, 2)), regions)[0]
+                mu = regions[at].friction if at >= 0 else obj.actual.friction
+                object_floor.append(add_terrain_piece(plant, piece, f"terrain_{piece.name}_object",
+                                                      contact_properties(contact, region_friction(mu, contact.friction))))
     plant.Finalize()
     plant.SetDefaultPositions(robot.instance, setup.q0)
     if obj is not None:
@@ -60,8 +71,8 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
 
         pose0 = setup.object_pose0
         plant.SetDefaultFloatingBaseBodyPose(world.object.body, RigidTransform(RollPitchYaw(pose0[3:]), pose0[:3]))
-        filter_collisions(scene_graph, [floor_id], robot.sole_geometry_ids, world.object.floor_contacts,
-                          list(world.regions.values()))
+        filter_collisions(scene_graph, robot_floor, robot.sole_geometry_ids, world.object.floor_contacts,
+                          list(world.regions.values()) + object_floor)
     if world.regions:
         source = plant.get_source_id()
         for change in sorted(cfg.floor.friction_changes, key=lambda c: c.time):
@@ -132,4 +143,3 @@ def build_plant_only(cfg: ScenarioConfig, inputs=None) -> tuple[Diagram, object]
     return builder.Build(), plant
 
 
-__all__ = ["World", "add_world", "build_plant_only", "ConfigError"]

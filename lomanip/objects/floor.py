@@ -121,3 +121,40 @@ def friction_over_time(times: np.ndarray, region: FloorRegionConfig, floor: Floo
         if change.region == region.name:
             mu[times >= change.time] = change.friction
     return mu
+
+
+TERRAIN_THICKNESS = 0.2  # m: the slab a terrain piece is made of (its low end sinks under the floor)
+
+
+def terrain_pose(piece) -> tuple[np.ndarray, np.ndarray]:
+    """The rotation (3x3) and centre (3) of a terrain piece's slab: its top through ``height`` above ``center``,
+    rising by ``slope_deg`` along ``direction_deg``."""
+    from lomanip.spatial import rotation_rpy
+
+    yaw, slope = np.radians(piece.direction_deg), np.radians(piece.slope_deg)
+    R = rotation_rpy((0.0, 0.0, yaw)) @ rotation_rpy((0.0, -slope, 0.0))  # +x of the slab rises by slope
+    top = np.array([piece.center[0], piece.center[1], piece.height])
+    return R, top - R @ np.array([0.0, 0.0, TERRAIN_THICKNESS / 2])
+
+
+def terrain_height(pieces, xy) -> float:
+    """The height of the floor at ``xy`` (the terrain's highest top above it, 0 on the flat floor)."""
+    z = 0.0
+    for piece in pieces:
+        R, centre = terrain_pose(piece)
+        local = R.T @ (np.array([xy[0], xy[1], 0.0]) - centre)
+        if abs(local[0]) <= piece.size[0] / 2 and abs(local[1]) <= piece.size[1] / 2:
+            normal = R[:, 2]
+            top = centre + R @ np.array([0.0, 0.0, TERRAIN_THICKNESS / 2])
+            z = max(z, top[2] - (normal[0] * (xy[0] - top[0]) + normal[1] * (xy[1] - top[1])) / normal[2])
+    return z
+
+
+def add_terrain_piece(plant, piece, name: str, props):
+    """One slab of a terrain piece with ``props`` (before Finalize); returns its GeometryId."""
+    from pydrake.geometry import Box
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    R, centre = terrain_pose(piece)
+    return plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(RotationMatrix(R), centre),
+                                           Box(piece.size[0], piece.size[1], TERRAIN_THICKNESS), name, props)

@@ -56,6 +56,10 @@ GROUPS = {
         ("carry_box_heavy-kappa_one", ["pg.kappa=one"]),
         ("carry_box_heavy-pg_ignores_hands", ["pg.hand_wrenches=ignore"]),
     ],
+    "cart_pushing_uneven": [
+        ("cart_pushing_uneven", []),
+        ("cart_pushing_uneven-no_compensation", ["st.force_error_compensation=false"]),
+    ],
     "bobbin_rolling": [
         ("bobbin_rolling", []),
         ("bobbin_rolling-conventional", ["pg.hand_wrenches=ignore", "st.force_error_compensation=false"]),
@@ -82,6 +86,7 @@ RUN_FIGURES = {
     "cart_pushing_friction_change-object.png": ("cart_pushing_friction_change", "object.png"),
     "carry_box_heavy-object.png": ("carry_box_heavy", "object.png"),
     "bobbin_rolling-object.png": ("bobbin_rolling", "object.png"),
+    "cart_pushing_uneven-object.png": ("cart_pushing_uneven", "object.png"),
     "bobbin_rolling-overview.png": ("bobbin_rolling", "overview.png"),
     "plan_demo.png": (PLAN, "plan.png"),
 }
@@ -536,6 +541,17 @@ def carry_prose(r, c, ctx) -> str:
     return text
 
 
+def uneven_prose(r, c, ctx) -> str:
+    full, off = r["cart_pushing_uneven"], r["cart_pushing_uneven-no_compensation"]
+    text = (f"The robot {falls_or_stands(full)} (max base tilt {full['max_base_tilt_deg']:.1f} deg) and brings the "
+            f"cart to within {100 * full['object_final_error_m']:.1f} cm of its plan. Without compensation it "
+            f"{falls_or_stands(off)}")
+    if not off["fell"]:
+        text += (f" (tilt {off['max_base_tilt_deg']:.1f} deg, the DCM's distance from balance "
+                 f"{ratio(off['dcm_error_balance_rms'], full['dcm_error_balance_rms']):.1f}x the full method's)")
+    return text + "."
+
+
 def bobbin_table(results: dict, labels: list[str]) -> str:
     rows = []
     for label in labels:
@@ -622,6 +638,13 @@ SECTIONS = [
             "while it is carried. Ablations on the 15 kg box: kappa forced to 1 in the PG, and the PG blind to the "
             "box. `tests/test_carry_box.py` asserts the bounds.",
             [_t(carry_table)], carry_prose, ["carry_box_heavy-object.png"]),
+    Section("Pushing over an uneven floor", "pushing-over-an-uneven-floor", ["cart_pushing_uneven"],
+            "The paper's Fig. 13B: the main cart job over a floor the controller does not know (`floor.terrain`, in "
+            "the plant only): a 1.5 cm step under the left foot's path, then a 2.5 deg bump up and down under the "
+            "robot and the cart, while the PG and the ST plan on flat ground. Ablation: no compensation. "
+            "`tests/test_terrain.py` asserts the bounds, and that a foot on a 2 cm step measures its centre of "
+            "pressure where the plant's contacts put it.",
+            [_t(cart_table)], uneven_prose, ["cart_pushing_uneven-object.png"]),
     Section("Rolling a bobbin", "rolling-a-bobbin", ["bobbin_rolling"],
             "The paper's Fig. 11: a large bobbin (`models/bobbin.yaml`: 60 kg, flanges 1.1 m across and 0.5 m apart) "
             "standing on its flange rims is rolled straight, then turned in place while the robot steps sideways "

@@ -1,9 +1,9 @@
 """``--set key=value`` overrides of a scenario config, checked before anything is built.
 
 ``key`` is a dotted field path, with list indices where a field is a list (``st.k_p``, ``plan.midpoint``,
-``cart.regions[1].friction``, ``cart.waypoints[2][0]``). ``value`` is one value of that field's type: a number, true or
-false, a string (taken verbatim), a list (``[0.1, 0.2, 0.0]``), or for a list of sections a list of mappings. It is
-parsed on its own, so it can never set any field but the one its key names.
+``floor.regions[1].friction``, ``object.waypoints[2][0]``). ``value`` is one value of that field's type: a number,
+true or false, a string (taken verbatim), a list (``[0.1, 0.2, 0.0]``), or for a list of sections a list of mappings.
+It is parsed on its own, so it can never set any field but the one its key names.
 """
 
 from __future__ import annotations

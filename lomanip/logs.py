@@ -15,8 +15,6 @@ import numpy as np
 
 from lomanip.config.schema import ConfigError
 
-KINDS = ("closed_loop", "planner", "reduced")
-
 
 @dataclass
 class Log:

@@ -54,7 +54,7 @@ def footstep_plan(cfg: ScenarioConfig, obj: ObjectPlan | None = None) -> Footste
     swing-foot shape. A plan the step limits forbid is a ConfigError naming the YAML field that asks for it."""
     fs = cfg.plan.footsteps
     try:
-        plan = _object_footsteps(cfg, obj, step_limits(cfg)) or _footsteps(cfg)
+        plan = _object_footsteps(obj, step_limits(cfg)) or _footsteps(cfg)
     except FootstepPlanError as e:
         raise ConfigError(f"{_footstep_error_path(cfg, obj, e)}: {e}") from e
     return dataclasses.replace(plan, swing_window=tuple(fs.swing_window), swing_profile=fs.swing_profile)
@@ -66,7 +66,7 @@ def step_limits(cfg: ScenarioConfig) -> StepLimits:
                       nominal_width=lim.nominal_width, min_width=lim.min_width)
 
 
-def _object_footsteps(cfg: ScenarioConfig, obj: ObjectPlan | None, limits: StepLimits) -> FootstepPlan | None:
+def _object_footsteps(obj: ObjectPlan | None, limits: StepLimits) -> FootstepPlan | None:
     return obj.obj.footsteps(limits) if obj is not None else None
 
 
@@ -82,7 +82,7 @@ def _footstep_error_path(cfg: ScenarioConfig, obj: ObjectPlan | None, e: Footste
         return "plan.footsteps.limits"
     loose = StepLimits(max_forward=1e9, max_lateral=1e9, max_yaw=1e9, nominal_width=fs.limits.nominal_width,
                        min_width=-1e9)
-    following = _object_footsteps(cfg, obj, loose)
+    following = _object_footsteps(obj, loose)
     if following is not None:
         # the step lands the feet behind the object as it will be at the step's end
         return f"{obj.obj.footstep_error_field(following.steps[e.step].end)}{limit}"

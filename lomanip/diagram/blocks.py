@@ -37,9 +37,6 @@ class Blocks:
     def connect(self, src: tuple[str, str], dst: tuple[str, str]) -> None:
         self.builder.Connect(self.out(*src), self.inp(*dst))
 
-    def __contains__(self, name: str) -> bool:
-        return name in self.systems
-
 
 def logged_signals(system, full: bool) -> tuple[str, ...]:
     """The signals ``system`` declares for the log."""

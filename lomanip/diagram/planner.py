@@ -14,7 +14,7 @@ from lomanip.logs import Log
 from lomanip.plan import ReferencePlan
 from lomanip.preview import preview_gains
 from lomanip.systems.logger import TickLogger
-from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
+from lomanip.systems.pattern_generator import PreviewControlPG, initial_com
 from lomanip.systems.reference import ReferenceGenerator
 
 
@@ -29,8 +29,7 @@ def add_pattern_generation(blocks: Blocks, cfg: ScenarioConfig, plan: ReferenceP
     """Blocks ``ref`` (the plan) and ``pg`` (preview control on the ext-ZMP), wired; the PG's initial CoM is on the
     ext-ZMP it plans for at t = 0."""
     gains = preview_gains(cfg.pg.dt, plan.omega, cfg.pg.horizon, cfg.pg.Q, cfg.pg.R)
-    kappa0, gamma0 = planned_scale_offset(plan.kappa[:1], plan.gamma[:1], cfg.pg.kappa, cfg.pg.hand_wrenches)
-    c0 = kappa0[0] * plan.zmp[0] - gamma0[0]
+    c0 = initial_com(plan.kappa[0], plan.gamma[0], plan.zmp[0], cfg.pg.kappa, cfg.pg.hand_wrenches)
     blocks.add("ref", ReferenceGenerator(plan))
     blocks.add("pg", PreviewControlPG(gains, plan.com_height, c0, cfg.pg.kappa, cfg.pg.hand_wrenches))
     for name in ("zmp_ref_horizon", "kappa_horizon", "gamma_horizon"):

@@ -54,10 +54,10 @@ def build_reduced_loop(
 
     w = lipm_omega(com_height)
     b = DiagramBuilder()
-    plant = b.AddNamedSystem(
-        "plant", LipmZmpLagPlant(mass, com_height, rho_plant, plant_dt or dt, com0, com_vel0, zmp0=zmp_desired)
-    )
-    st_sys = b.AddNamedSystem("st", DcmStabilizer(st, dt, mass, w))
+    blocks = Blocks(b)
+    plant = blocks.add("plant", LipmZmpLagPlant(mass, com_height, rho_plant, plant_dt or dt, com0, com_vel0,
+                                                zmp0=zmp_desired))
+    st_sys = blocks.add("st", DcmStabilizer(st, dt, mass, w))
     hands = b.AddNamedSystem("hands", HandWrenchSource(hand_wrenches_fn))
     desired = {
         "com_desired": [*com_desired, com_height],
@@ -66,22 +66,20 @@ def build_reduced_loop(
         "zmp_desired": list(zmp_desired),
         "kappa_desired": [kappa_desired],
         "gamma_desired": list(gamma_desired),
+        "zmp_command_offset": [0.0, 0.0],
     }
-    desired["zmp_command_offset"] = [0.0, 0.0]
     for name, value in desired.items():
         src = b.AddNamedSystem(f"pg_{name}", ConstantVectorSource(value))
-        b.Connect(src.get_output_port(), st_sys.GetInputPort(name))
+        b.Connect(src.get_output_port(), blocks.inp("st", name))
     for name in ("com", "com_vel", "zmp"):
-        b.Connect(plant.GetOutputPort(name), st_sys.GetInputPort(name))
-    b.Connect(hands.get_output_port(), st_sys.GetInputPort("hand_wrenches"))
-    b.Connect(hands.get_output_port(), plant.GetInputPort("hand_wrenches"))
-    b.Connect(st_sys.GetOutputPort("zmp_command"), plant.GetInputPort("zmp_command"))
+        blocks.connect(("plant", name), ("st", name))
+    b.Connect(hands.get_output_port(), blocks.inp("st", "hand_wrenches"))
+    b.Connect(hands.get_output_port(), blocks.inp("plant", "hand_wrenches"))
+    blocks.connect(("st", "zmp_command"), ("plant", "zmp_command"))
     channels = {
         "plant": ("com", "com_vel", "zmp", "dcm"),
         "st": ("zmp_command", "dcm_error", "com_target", "dcm_target", "gamma_error", "gamma_error_low",
                "gamma_error_high", "gamma_error_high_rate", "net_wrench", "com_acc_command"),
     }
-    blocks = Blocks(b)
-    blocks.systems, blocks.owners = {"plant": plant, "st": st_sys}, {"plant": plant, "st": st_sys}
     logger = add_logging(blocks, dt, extra=channels)
     return ReducedLoop(b.Build(), plant, st_sys, logger)

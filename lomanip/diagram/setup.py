@@ -64,7 +64,7 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     pose0, rotations, object_plan = None, None, None
     if obj is not None:
         pose0 = obj.planned_pose(np.zeros(1), mid[None, :])[0]
-        com0 = initial_com(cfg, obj, mid, pose0, mass)
+        com0 = start_com(cfg, obj, mid, pose0, mass)
         q0, rotations = grasp_configuration(cfg, ctrl, obj, mid, pose0, com0)
         q_posture = q0
         object_plan = ObjectPlan(obj, rotations)
@@ -73,12 +73,11 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     return ScenarioSetup(cfg, model, ctrl, mass, plan, q0, q_posture, obj, pose0, rotations)
 
 
-def initial_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, mass: float) -> np.ndarray:
-    """The PG's CoM at t = 0 (xy): on the ext-ZMP kappa z - gamma (9) of the object's planned wrenches at rest at the
-    start, with the feet's ZMP at ``mid``, under the PG's ablation switches; so the robot starts leaning as the plan
-    does (an object held in front pulls it forward from the first tick)."""
+def start_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, mass: float) -> np.ndarray:
+    """The PG's CoM at t = 0 (xy) for the object's planned wrenches at rest at the start, the feet's ZMP at ``mid``
+    (so the robot starts leaning as the plan does: an object held in front pulls it forward from the first tick)."""
     from lomanip.dynamics import zmp_scale_offset_arrays
-    from lomanip.systems.pattern_generator import planned_scale_offset
+    from lomanip.systems.pattern_generator import initial_com
 
     times = np.arange(3) * cfg.pg.dt
     poses = np.repeat(pose0[None, :], times.size, axis=0)
@@ -90,8 +89,7 @@ def initial_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, ma
     forces = cfg.plan.hand_force_scale * np.array([[wrenches[h][0][0] for h in held]])
     moments = cfg.plan.hand_force_scale * np.array([[wrenches[h][1][0] for h in held]])
     kappa, gamma = zmp_scale_offset_arrays(mass, positions, forces, moments, 0.0, check=False)
-    kappa, gamma = planned_scale_offset(kappa, gamma, cfg.pg.kappa, cfg.pg.hand_wrenches)
-    return kappa[0] * mid[:2] - gamma[0]
+    return initial_com(kappa[0], gamma[0], mid[:2], cfg.pg.kappa, cfg.pg.hand_wrenches)
 
 
 def grasp_configuration(cfg: ScenarioConfig, ctrl, obj, mid: np.ndarray, pose0: np.ndarray,

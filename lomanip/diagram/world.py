@@ -12,7 +12,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.diagram.setup import ScenarioSetup, scenario_setup
 from lomanip.objects.floor import (add_regions, add_terrain_piece, check_regions, contact_properties, region_friction,
-                                   region_index, regions_of, set_region_friction)
+                                   region_index, set_region_friction)
 from lomanip.robot import HANDS, add_floor, add_jvrc, floor_properties
 
 
@@ -53,7 +53,7 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
         world.bushings = add_grasp(plant, robot, world.object.body, obj, setup.grasp_rotations, cfg.object.grasp)
         if obj.rests_on_floor:
             contact = obj.floor_contact()
-            regions = regions_of(cfg.floor, obj.actual.friction, cfg.object.actual.friction)
+            regions = obj.floor_regions()
             check_regions(regions, cfg.floor, contact,
                           "object.actual.friction" if cfg.object.actual.friction is not None else "floor.regions")
             world.regions = add_regions(plant, regions, contact)

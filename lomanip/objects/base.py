@@ -138,6 +138,13 @@ class ManipulatedObject:
         """The ContactSpec of its floor contacts (for objects that rest on the floor)."""
         raise NotImplementedError
 
+    def floor_regions(self) -> list:
+        """The floor regions with the effective friction this object feels (``object.actual.friction``, when set,
+        on every one)."""
+        from lomanip.objects.floor import regions_of
+
+        return regions_of(self.scenario.floor, self.actual.friction, self.cfg.actual.friction)
+
     def spatial_inertia(self, params: ObjectParams):
         """The SpatialInertia of ``params`` about the body origin: the given inertia about the CoM, or a solid box."""
         from pydrake.multibody.tree import RotationalInertia, SpatialInertia

@@ -179,7 +179,8 @@ class Bobbin(FollowedObject):
         yoke_rate = np.array([rotation_rpy(r).T @ w for r, w in zip(pose[:, 3:6], vel[:, 3:6])])[:, 1]
         heading = np.stack([np.cos(plan[:, 5]), np.sin(plan[:, 5])], axis=1)
         forward = np.sum(vel[:, :2] * heading, axis=1)
-        v_plan, rate_plan = self.trajectory.velocity(t)[:, :2], self.trajectory.velocity(t)[:, 2]
+        planned = self.trajectory.velocity(t)
+        v_plan, rate_plan = planned[:, :2], planned[:, 2]
         straight = (np.abs(rate_plan) < np.radians(0.1)) & (np.linalg.norm(v_plan, axis=1) > 0.01)
         dt = t[1] - t[0] if t.size > 1 else 0.0
         slip = np.sum((forward - (spin + yoke_rate) * pose[:, 2])[straight]) * dt

@@ -15,7 +15,7 @@ from lomanip.config.schema import Section, num, rows, vector
 from lomanip.dynamics import GRAVITY
 from lomanip.objects import register
 from lomanip.objects.base import HANDS, FollowedObject, ObjectParams, PlantHandles
-from lomanip.objects.floor import ContactSpec, friction_over_time, region_index, regions_of
+from lomanip.objects.floor import ContactSpec, friction_over_time, region_index
 from lomanip.objects.planning import ramp_window
 
 
@@ -95,7 +95,7 @@ class Cart(FollowedObject):
         against the cart's own dynamics mu N + m a, N = m g plus what the hands press down (the sensor chain
         check)."""
         floor = self.scenario.floor
-        regions = regions_of(floor, self.actual.friction, self.cfg.actual.friction)
+        regions = self.floor_regions()
         pose, t = log["object.pose"], log.time
         hands = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
         vel = log["object.velocity"][:, :2]

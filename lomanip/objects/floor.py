@@ -54,7 +54,7 @@ def regions_of(floor: FloorConfig, default_friction: float, override: float | No
 def check_regions(regions: list[FloorRegionConfig], floor: FloorConfig, contact: ContactSpec, where: str) -> None:
     """Every effective coefficient must be reachable with the object's contact coefficient."""
     limit = 2.0 * contact.friction
-    for i, r in enumerate(regions):
+    for r in regions:
         if not r.friction < limit:
             raise ConfigError(f"{where}: region {r.name!r} asks for an effective friction {r.friction:g}; with the "
                               f"object's contact coefficient {contact.friction:g} it must be < {limit:g}")

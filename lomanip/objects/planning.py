@@ -39,7 +39,6 @@ class WaypointTrajectory:
             if len(part) >= 2:
                 spline = scipy.interpolate.CubicSpline(part[:, 0], part[:, 1:], bc_type="clamped")
                 self._stretches.append((float(part[0, 0]), float(part[-1, 0]), spline))
-        self._spline = self._stretches[0][2] if len(self._stretches) == 1 else None
 
     @property
     def start(self) -> float:
@@ -51,12 +50,7 @@ class WaypointTrajectory:
 
     def _evaluate(self, t, order: int) -> np.ndarray:
         tt = np.atleast_1d(np.asarray(t, dtype=float))
-        if self._spline is not None:  # one stretch
-            out = self._spline(np.clip(tt, self.start, self.end), order)
-            if order:
-                out[(tt < self.start) | (tt > self.end)] = 0.0
-            return out
-        # several: each time in its stretch, or held where the last stretch before it ended
+        # each time in its stretch, or held where the last stretch before it ended (at rest outside the stretches)
         out = np.zeros((tt.size, 3))
         for i, (t0, t1, spline) in enumerate(self._stretches):
             later = self._stretches[i + 1][0] if i + 1 < len(self._stretches) else np.inf

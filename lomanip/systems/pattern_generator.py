@@ -37,6 +37,12 @@ def planned_scale_offset(kappa: np.ndarray, gamma: np.ndarray, kappa_mode: str, 
     return kappa, gamma
 
 
+def initial_com(kappa: float, gamma: np.ndarray, zmp: np.ndarray, kappa_mode: str, hand_wrenches: str) -> np.ndarray:
+    """The PG's CoM (xy) at rest at t = 0: on the ext-ZMP kappa z - gamma (9) it plans for, under its switches."""
+    k, g = planned_scale_offset(np.array([kappa]), np.asarray(gamma, float)[None, :], kappa_mode, hand_wrenches)
+    return k[0] * np.asarray(zmp, float) - g[0]
+
+
 class PreviewControlPG(LeafSystem):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("com", "dcm", "zmp", "ext_zmp", "kappa")

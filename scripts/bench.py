@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Benchmark: real-time factor of the plant alone and of the closed loop, in one process, and each block's cost.
 
-    python scripts/bench.py [--duration 10] [--repeats 3] [--json FILE]
+    python scripts/bench.py [--duration 10] [--repeats 3] [--controller-period 0.005] [--json FILE]
 
 Same model and contact settings for both: (1) the plant alone, its PD actuators holding the nominal posture; (2) the
-closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_step (1 ms), controller at pg.dt (2 ms).
+closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_step (1 ms), controller at pg.dt (2 ms;
+``--controller-period`` sets it).
 Real-time factors are medians over the repeats; the ratio is of the median wall times (and, less sensitive to other
 load on the machine, of the median CPU times of this process). A last closed-loop run with
 every block's callbacks timed (lomanip.timing.BlockTimer) gives each block's median exclusive time per controller tick.
@@ -84,10 +85,13 @@ def main(argv=None):
     ap.add_argument("--scenario", default="step_in_place")
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--controller-period", type=float, metavar="SECONDS",
+                    help="the controller period pg.dt (default: the scenario's)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
-    cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), args.set)
+    sets = args.set + ([f"pg.dt={args.controller_period!r}"] if args.controller_period is not None else [])
+    cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), sets)
     plant_walls, loop_walls, plant_cpu, loop_cpu, replay_walls = [], [], [], [], []
     fell = False
     replay = record_plant_inputs(cfg, args.duration)
@@ -131,7 +135,7 @@ def main(argv=None):
           f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f} "
           f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f}); the plant replaying the closed loop's inputs: "
           + (f"{res['plant_replay_rtf']:.2f}" if replay_walls else "not measured (external loads)"))
-    print("median exclusive time per 2 ms tick [us]:")
+    print(f"median exclusive time per {1000 * cfg.pg.dt:g} ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")
     if args.json:

@@ -63,3 +63,11 @@ def test_the_plant_only_world_holds_the_object_and_its_grasp_and_replays_it_exac
     assert np.array_equal(_final_state(*build_plant_only(cfg, inputs), duration),
                           _final_state(loop.diagram, loop.plant, duration))
     assert bench.record_plant_inputs(load_scenario(resolve_scenario_path("test_case_1")), 0.01) is None
+
+
+def test_bench_runs_the_controller_at_the_period_asked(tmp_path):
+    out = tmp_path / "bench.json"
+    assert bench.main(["--duration", "0.2", "--repeats", "1", "--controller-period", "0.005", "--json", str(out)]) == 0
+    res = json.loads(out.read_text())
+    assert res["controller_period_s"] == 0.005 and res["plant_time_step_s"] == 0.001
+    assert not res["closed_loop_fell"]

@@ -13,6 +13,8 @@ Notation: *^d desired (PG), *^a actual (measured), *^c command; bar(*) = *^a - *
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from lomanip.dynamics import GRAVITY, lipm_com_acceleration
@@ -20,14 +22,27 @@ from lomanip.spatial import cross3
 
 
 def low_pass_gain(dt: float, period: float) -> float:
-    """a = min(1, dt / T) of mc_rtc's first-order low-pass y += a (x - y); T is the "cutoff period" (a time
-    constant); T <= dt passes x through (a = 1)."""
-    return 1.0 if period <= dt else dt / period
+    """a = 1 - exp(-dt / T) of the first-order low-pass y += a (x - y): the exact discretisation of
+    T dy/dt = x - y for an input held over the tick, so that the filter's time constant is T at every controller
+    period (mc_rtc's a = dt / T is its first-order approximation, 10 % larger at dt = T / 5). T = 0 passes x through."""
+    return 1.0 if period <= 0.0 else -math.expm1(-dt / period)
+
+
+def rate_gain(gain: float, dt: float) -> float:
+    """The per-second gain k' = (1 - exp(-K dt)) / dt that, applied for one tick of an integrator
+    (e += -k' e dt), leaves the error exp(-K dt) e: the exact discretisation of de/dt = -K e, so that a feedback of
+    time constant 1 / K is the same at every period (K dt itself would overshoot once K dt > 1)."""
+    return gain if gain <= 0.0 else -math.expm1(-gain * dt) / dt
+
+
+def decay_factor(dt: float, period: float) -> float:
+    """exp(-dt / T): what is left after one tick of dy/dt = -y / T (0 when T = 0)."""
+    return 0.0 if period <= 0.0 else math.exp(-dt / period)
 
 
 def low_pass_step(y: np.ndarray, x: np.ndarray, dt: float, period: float) -> np.ndarray:
-    """One step of mc_rtc's first-order low-pass y += (dt / T)(x - y) (``low_pass_gain``)."""
-    if period <= dt:
+    """One step of the first-order low-pass T dy/dt = x - y, exactly discretised (``low_pass_gain``)."""
+    if period <= 0.0:
         return np.array(x, dtype=float, copy=True)
     return y + low_pass_gain(dt, period) * (x - y)
 

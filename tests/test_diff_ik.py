@@ -259,7 +259,7 @@ def test_the_control_robot_is_re_anchored_to_the_measured_stance_soles(robot):
         ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     # the first tick has no solve to compare with yet: the lag runs over ticks - 1 updates (to within the micrometres
     # the IK's stance soles move while the CoM task shifts the control robot)
-    expected = shift * (1 - (1 - DT / T) ** (ticks - 1))
+    expected = shift * (1 - np.exp(-(ticks - 1) * DT / T))
     np.testing.assert_allclose(sys.GetOutputPort("anchor_offset").Eval(ctx)[:2], expected, atol=1e-6)
     assert sys.GetOutputPort("anchor_offset").Eval(ctx)[2] == 0.0  # z is not anchored
     q = sys.GetOutputPort("q").Eval(ctx)

@@ -17,7 +17,7 @@ def test_low_pass_first_order_step_without_delay():
     for k in range(1, 200):
         y = sys.get_output_port(0).Eval(ctx)
         # the output already includes the current input (no tick of delay)
-        np.testing.assert_allclose(y, np.array([1.0, -2.0, 0.5]) * (1 - (1 - dt / T) ** k), rtol=1e-12)
+        np.testing.assert_allclose(y, np.array([1.0, -2.0, 0.5]) * (1 - np.exp(-k * dt / T)), rtol=1e-10)
         ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     # after 5 time constants: within 1 %
     assert abs(sys.get_output_port(0).Eval(ctx)[0] - 1.0) < 0.01

@@ -173,6 +173,6 @@ def test_a_lifted_foot_releases_its_corrections_over_the_release_period():
     sys.GetInputPort("contact_phase").FixValue(ctx, [1.0, 0.0])  # the right foot lifts off
     for _ in range(25):
         corr = step(sys, ctx, [wrench(fz=600.0), np.zeros(6)], [wrench(fz=600.0), np.zeros(6)])
-    decay = (1.0 - DT / cfg.release_period) ** 25
+    decay = np.exp(-25 * DT / cfg.release_period)  # exactly discretised: e^(-t / T)
     np.testing.assert_allclose(corr[[2, 3, 5]], start[[2, 3, 5]] * decay, rtol=1e-9)
     np.testing.assert_allclose(corr[[0, 1]], start[[0, 1]], atol=1e-12)  # no CoP error on the stance foot

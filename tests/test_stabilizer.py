@@ -324,7 +324,7 @@ def test_force_error_filter_step_response_and_clamp():
     for k in range(1, 501):  # 1 s
         low = sys.GetOutputPort("gamma_error_low").Eval(ctx)[0]
         high = sys.GetOutputPort("gamma_error_high").Eval(ctx)[0]
-        assert low == pytest.approx(err * (1 - (1 - dt / T) ** k), rel=1e-9)  # y += dt/T (x - y), from y = 0
+        assert low == pytest.approx(err * (1 - np.exp(-k * dt / T)), rel=1e-9)  # T dy/dt = x - y, exact, from 0
         assert low + high == pytest.approx(err, rel=1e-12)  # (17)
         ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     # a large error is clamped to the limit on both parts; the filter itself runs unclamped (as mc_rtc's)
@@ -387,7 +387,7 @@ def test_dcm_feedback_law_for_known_inputs():
 
 def test_dcm_error_integral_leaks_towards_zero():
     """With integral_leak_period T the integral follows d/dt I = err - I / T: from I0 with no error it decays as
-    (1 - dt / T)^k."""
+    exp(-k dt / T) (exactly discretised)."""
     from lomanip.systems.stabilizer import DcmFeedback
 
     st = StConfig(k_i=0.5, integral_leak_period=0.5, zmp_lag_rho=RHO)
@@ -405,7 +405,7 @@ def test_dcm_error_integral_leaks_towards_zero():
     for _ in range(250):  # 0.5 s = T
         ctx.SetDiscreteState(sys.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().get_value())
     np.testing.assert_allclose(ctx.get_discrete_state_vector().get_value(),
-                               np.array([0.02, -0.01]) * (1 - 0.002 / 0.5) ** 250, rtol=1e-9)
+                               np.array([0.02, -0.01]) * np.exp(-1.0), rtol=1e-9)  # e^-1 after T
 
 
 def test_force_error_does_not_depend_on_the_world_origin():

@@ -42,7 +42,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.config.controller import IkConfig
-from lomanip.dcm_control import low_pass_gain
+from lomanip.dcm_control import low_pass_gain, rate_gain
 from lomanip.robot import FEET, HANDS, Jvrc
 from lomanip.spatial import clamp, orientation_error
 
@@ -134,6 +134,11 @@ class WholeBodyIK:
             "torso": robot.torso_frame,
         }
         nv = self.nv
+        # task feedback gains as per-second rates exact over one tick (rate_gain): a task error decays by
+        # exp(-K dt) per tick, the time constant 1 / K at every controller period
+        self._k_com, self._k_foot, self._k_hand, self._k_orientation, self._k_posture = (
+            rate_gain(g, dt) for g in (cfg.gain_com, cfg.gain_foot, cfg.gain_hand, cfg.gain_orientation,
+                                       cfg.gain_posture))
         self._diag = np.full(nv, cfg.regularization)
         self._diag[6:] += cfg.weight_posture
         self._osqp = osqp.OSQP()
@@ -193,7 +198,7 @@ class WholeBodyIK:
         J[0:3] = self.com_jacobian()
         e = t.com - self.com()
         errors[0] = math.sqrt(e @ e)
-        feedback(target, 0, t.com_vel, e, cfg.gain_com, vmax)
+        feedback(target, 0, t.com_vel, e, self._k_com, vmax)
         # soles (rows 3..14) and grippers (rows 15..26): [angular; linear]
         for i in range(2):
             r = 3 + 6 * i
@@ -205,8 +210,8 @@ class WholeBodyIK:
             e_p = t.foot_pose[i, :3] - p
             errors[1 + i] = math.sqrt(e_p @ e_p)
             feedback(target, r, t.foot_vel[i, 3:], orientation_error(t.foot_pose[i, 3:], X.rotation().matrix()),
-                     cfg.gain_foot, wmax)
-            feedback(target, r + 3, t.foot_vel[i, :3], e_p, cfg.gain_foot, vmax)
+                     self._k_foot, wmax)
+            feedback(target, r + 3, t.foot_vel[i, :3], e_p, self._k_foot, vmax)
         for i in range(2):
             r = 15 + 6 * i
             if not t.hand_active[i]:
@@ -219,9 +224,9 @@ class WholeBodyIK:
             J[r : r + 6] = jac(ctx, kV, frame, origin, W, W)
             e_p = t.hand_pose[i, :3] - X.translation()
             errors[3 + i] = math.sqrt(e_p @ e_p)
-            feedback(target, r, None, orientation_error(t.hand_pose[i, 3:], X.rotation().matrix()), cfg.gain_hand,
+            feedback(target, r, None, orientation_error(t.hand_pose[i, 3:], X.rotation().matrix()), self._k_hand,
                      wmax)
-            feedback(target, r + 3, None, e_p, cfg.gain_hand, vmax)
+            feedback(target, r + 3, None, e_p, self._k_hand, vmax)
             w[r : r + 6] = cfg.weight_hand
         # base and torso upright, facing the feet's mean yaw (rows 27..32)
         upright = (0.0, 0.0, t.base_yaw)
@@ -229,14 +234,14 @@ class WholeBodyIK:
             r = 27 + 3 * k
             J[r : r + 3] = jac(ctx, kV, frame, origin, W, W)[:3]
             feedback(target, r, None, orientation_error(upright, frame.CalcPoseInWorld(ctx).rotation().matrix()),
-                     cfg.gain_orientation, wmax)
+                     self._k_orientation, wmax)
         WJ = w[:, None] * J
         H = J.T @ WJ
         g = WJ.T @ target
         # posture regularisation on the joints
         wp = cfg.weight_posture
         H.flat[:: self.nv + 1] += self._diag  # posture weight on the joints, regularisation on all
-        g[6:] += wp * cfg.gain_posture * (self.q_nominal[7:] - q[7:])
+        g[6:] += wp * self._k_posture * (self.q_nominal[7:] - q[7:])
         # bounds over the tick
         lo = np.maximum((self._q_lo - q[7:]) / self.dt, -self._v_max)
         hi = np.minimum((self._q_hi - q[7:]) / self.dt, self._v_max)

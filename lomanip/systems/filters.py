@@ -1,11 +1,12 @@
-"""DiscreteLowPass: mc_rtc's first-order low-pass y += (dt / T)(x - y) as a discrete Drake system.
+"""DiscreteLowPass: the first-order low-pass T dy/dt = x - y as a discrete Drake system, y += a (x - y) with
+a = 1 - exp(-dt / T) (exact for an input held over the tick: the same time constant at every controller period).
 
-The output is the *updated* value y[k] = y[k-1] + (dt / T)(x[k] - y[k-1]), computed on demand from the current input
-(direct feedthrough), and the state stores it at the periodic event: filtering adds no tick of delay. T <= dt passes
+The output is the *updated* value y[k] = y[k-1] + a (x[k] - y[k-1]), computed on demand from the current input
+(direct feedthrough), and the state stores it at the periodic event: filtering adds no tick of delay. T = 0 passes
 the input through.
 
 It is Drake's own discrete ``LinearSystem`` (C++, no Python callback per tick) with state s[k] = y[k-1]:
-s[k+1] = (1 - a) s[k] + a x[k], y[k] = (1 - a) s[k] + a x[k], a = min(1, dt / T). Ports ``u0`` (input) and ``y0``.
+s[k+1] = (1 - a) s[k] + a x[k], y[k] = (1 - a) s[k] + a x[k]. Ports ``u0`` (input) and ``y0``.
 """
 
 from __future__ import annotations

@@ -26,7 +26,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import FootDampingConfig
-from lomanip.dcm_control import low_pass_step
+from lomanip.dcm_control import decay_factor, low_pass_step
 from lomanip.spatial import clamp, rotation_rpy, rpy_from_rotation
 from lomanip.systems.bundle import declare_bundle
 
@@ -65,12 +65,8 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
     for i in range(2):
         if not contact[i]:  # a swing foot is not damped; what stance left on it fades out (no jump at lift-off)
             sl = [2 * i, 2 * i + 1, 4 + i]
-            if cfg.release_period > 0.0:
-                rate[sl] = -corr[sl] / cfg.release_period
-                new[sl] = corr[sl] + dt * rate[sl]
-            else:
-                new[sl] = 0.0
-                rate[sl] = 0.0
+            new[sl] = decay_factor(dt, cfg.release_period) * corr[sl]  # exact: the same fade at every period
+            rate[sl] = (new[sl] - corr[sl]) / dt if cfg.release_period > 0.0 else 0.0
     return new, rate
 
 

@@ -139,8 +139,12 @@ class DcmFeedback(LeafSystem):
         st = self.st
         integral = context.get_discrete_state(self._integral).get_value()
         err = self._bundle.Eval(context)[self._layout["dcm_error"]]
-        rate = err - integral / st.integral_leak_period if st.integral_leak_period > 0.0 else err
-        new = clamp(integral + self._dt * rate, -st.integral_limit, st.integral_limit)  # anti-windup
+        if st.integral_leak_period > 0.0:  # d/dt I = err - I / T, exact over the tick (err held)
+            a = dc.decay_factor(self._dt, st.integral_leak_period)
+            new = a * integral + (1.0 - a) * st.integral_leak_period * err
+        else:
+            new = integral + self._dt * err
+        new = clamp(new, -st.integral_limit, st.integral_limit)  # anti-windup
         discrete_state.get_mutable_vector(self._integral).get_mutable_value()[:] = new
 
     def _calc_bundle(self, context, output):

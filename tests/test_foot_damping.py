@@ -76,7 +76,8 @@ def test_cop_converges_to_the_desired_one_on_a_compliant_sole():
 def test_corrections_stay_bounded_under_a_persistent_error():
     """A persistent 5 cm CoP error the feet never reduce: the tilt moves at exactly max_angular_velocity until it
     reaches max_angle, then holds there, and the velocity command (the pose command's derivative) drops to zero."""
-    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.05, angle_leak_period=0.0)
+    cfg = FootDampingConfig(wrench_filter_period=0.0, max_angle=0.1, max_angular_velocity=0.05, angle_leak_period=0.0,
+                            cop_admittance=0.005)
     sys, ctx = make(cfg)
     prev = np.zeros(6)
     for k in range(1500):  # 3 s; A e = 0.005 * 15 N m = 0.075 rad/s > 0.05: rate saturated, 0.1 rad reached at 2 s

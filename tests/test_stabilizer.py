@@ -239,7 +239,7 @@ def test_net_wrench_with_hand_forces_balances_newton_euler():
 
 def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
     """Through the whole DcmStabilizer: the CoP of its net wrench is its own command ZMP."""
-    st = StConfig(hand_wrench_filter_period=0.0)
+    st = StConfig(hand_wrench_filter_period=0.0, zmp_lag_rho=RHO)
     sys = DcmStabilizer(st, 0.002, M, W)
     ctx = sys.CreateDefaultContext()
     p = np.array([[0.3, 0.25, 0.9], [0.3, -0.25, 0.9]])
@@ -276,7 +276,7 @@ def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
     kg = [zmp_scale_offset_arrays(M, p, a * f_full, np.zeros((2, 3)), 0.0) for a in scale]  # linear in the force
     desired = np.array([[g[0], g[1], k] for k, g in kg]).T
     b = DiagramBuilder()
-    st_sys = b.AddSystem(DcmStabilizer(StConfig(), dt, M, W))
+    st_sys = b.AddSystem(DcmStabilizer(StConfig(zmp_lag_rho=RHO), dt, M, W))
     hw = b.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, wrench)))
     des = b.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, desired)))
     split = b.AddSystem(Demultiplexer([2, 1]))

@@ -37,13 +37,18 @@ class StConfig(Section):
     k_i: float = num(0.0, 0.0, 100.0, "1/s")
     k_d: float = num(0.0, 0.0, 10.0, "s")
     scale_gains_by_kappa: bool = True
-    zmp_lag_rho: float = num(414.0, 1.0, 1.0e4, "rad/s")  # identified by scripts/identify_zmp_lag.py
+    # rho of (15); 0: the robot model's, identified at each controller period (models/<robot>.yaml zmp_lag)
+    zmp_lag_rho: float = num(0.0, 0.0, 1.0e4, "rad/s")
     integral_leak_period: float = num(0.0, 0.0, 1000.0, "s")  # 0: pure integral
     integral_limit: float = num(0.05, 0.0, 100.0, "m s")  # bound of |int xi_bar' dt|
     hand_wrench_filter_period: float = num(0.05, 0.0, 10.0, "s")
     gamma_split_period: float = num(1.0, 0.0, 100.0, "s")
     gamma_limit: float = num(0.1, 0.0, 1.0, "m")
     force_error_compensation: bool = True
+
+    def check(self, path: str) -> None:
+        require(self.zmp_lag_rho == 0.0 or self.zmp_lag_rho >= 1.0, f"{path}.zmp_lag_rho",
+                "must be 0 (the robot model's at pg.dt) or in [1, 1e4] rad/s", self.zmp_lag_rho)
 
 
 @dataclass
@@ -67,10 +72,10 @@ class FootDampingConfig(Section):
     relative vertical velocity = ``dfz_admittance`` x force-difference error - ``dfz_damping`` x height difference;
     ``vdc_frequency`` pulls the mean height offset back to 0."""
 
-    cop_admittance: float = num(0.005, 0.0, 0.1, "rad/(N m s)")
+    cop_admittance: float = num(0.003, 0.0, 0.1, "rad/(N m s)")
     max_angular_velocity: float = num(0.3, 0.0, 10.0, "rad/s")
     max_angle: float = num(0.2, 0.0, 0.5, "rad")
-    dfz_admittance: float = num(5e-4, 0.0, 0.01, "m/(N s)")
+    dfz_admittance: float = num(1e-4, 0.0, 0.01, "m/(N s)")
     dfz_damping: float = num(0.0, 0.0, 100.0, "1/s")
     vdc_frequency: float = num(1.0, 0.0, 100.0, "1/s")
     max_height_offset: float = num(0.04, 0.0, 0.2, "m")

@@ -4,6 +4,9 @@
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from lomanip.config.controller import DT_MAX, DT_MIN
 from lomanip.config.paths import MODELS_DIR
 from lomanip.config.schema import Section, join, mapping, model_name, num, require, rows, sections, vector
 
@@ -37,6 +40,14 @@ class HandModel(Section):
 
 
 @dataclass
+class ZmpLagPoint(Section):
+    """The ZMP lag rho of (15) identified at one controller period (scripts/identify_zmp_lag.py)."""
+
+    period: float = num(0.002, DT_MIN, DT_MAX, "s")
+    rho: float = num(400.0, 1.0, 1.0e4, "rad/s")
+
+
+@dataclass
 class RobotModel(Section):
     """models/jvrc1.yaml: what we add to the robot's URDF (sole frames and contact points, sensor and gripper frames,
     PD gains, effort limits, the nominal posture)."""
@@ -54,8 +65,20 @@ class RobotModel(Section):
     # actuator effort limits [N m]: each joint's URDF <limit effort>, unless named here ("default": all the others)
     effort_limits: dict[str, float] = mapping(num(0.0, 0.0, 1.0e4, "N m", lo_open=True))
     nominal_posture_deg: dict[str, float] = mapping(num(0.0, -360.0, 360.0, "deg"))
+    # rho of (15) per controller period, increasing periods; ``st.zmp_lag_rho: 0`` takes it from here at pg.dt
+    zmp_lag: list[ZmpLagPoint] = sections(max_items=50)
+
+    def zmp_lag_rho(self, period: float) -> float:
+        """rho at the controller period ``period``: linear between the identified periods, the nearest one outside
+        them."""
+        if not self.zmp_lag:
+            raise ValueError("the robot model has no zmp_lag table: set st.zmp_lag_rho")
+        return float(np.interp(period, [p.period for p in self.zmp_lag], [p.rho for p in self.zmp_lag]))
 
     def check(self, path: str) -> None:
+        periods = [p.period for p in self.zmp_lag]
+        require(all(a < b for a, b in zip(periods, periods[1:])), join(path, "zmp_lag"),
+                "must list increasing periods", periods)
         for key in ("feet", "hands"):
             require(set(getattr(self, key)) == {"left", "right"}, join(path, key), "must name 'left' and 'right'",
                     sorted(getattr(self, key)))

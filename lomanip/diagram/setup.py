@@ -51,6 +51,8 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     plan impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out
     of reach) raises a ConfigError naming the YAML field here, before any plant is built."""
     model = load_robot_model(cfg.robot.model)
+    if cfg.st.zmp_lag_rho == 0.0:  # the robot's, identified at this controller period (the resolved config says which)
+        cfg.st.zmp_lag_rho = model.zmp_lag_rho(cfg.pg.dt)
     ctrl = control_robot(model)
     mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
     obj = make_object(cfg)

@@ -120,6 +120,9 @@ class DcmFeedback(LeafSystem):
     def __init__(self, st: StConfig, dt: float, omega: float):
         super().__init__()
         st.validate("st")
+        if st.zmp_lag_rho <= 0.0:
+            raise ValueError("DcmFeedback: st.zmp_lag_rho is 0 (the robot model's): resolve it first, e.g. "
+                             "st.zmp_lag_rho = load_robot_model(name).zmp_lag_rho(dt)")
         self.st = st
         self._dt, self._omega = dt, omega
         self._in = {name: self.DeclareVectorInputPort(name, n) for name, n in self.INPUTS.items()}

@@ -78,6 +78,7 @@ CASES = [
     ("set-inf-step", [*STAND, "--set", "plan.footsteps.step_duration=.inf"], "plan.footsteps.step_duration"),
     ("set-scalar-for-list", ["plan", "plan_demo", "--set", "plan.midpoint=1"], "plan.midpoint: expected a list"),
     ("set-two-keys", [*STAND, "--set", "st.k_p=1.5, k_i: 7"], "st.k_p: expected a number"),
+    ("set-rho-below-one", [*STAND, "--set", "st.zmp_lag_rho=0.5"], "st.zmp_lag_rho: must be 0 (the robot model's"),
     ("set-unknown-key", [*STAND, "--set", "pg.kapa=one"], "unknown key 'kapa' in pg"),
     ("set-dt-zero", [*STAND, "--set", "pg.dt=0"], "pg.dt: must be a finite number in [0.0005, 0.05] s"),
     ("set-contact", [*STAND, "--set", "sim.contact=soft"], "sim.contact: must be one of"),

@@ -75,7 +75,7 @@ class FootDampingConfig(Section):
     cop_admittance: float = num(0.003, 0.0, 0.1, "rad/(N m s)")
     max_angular_velocity: float = num(0.3, 0.0, 10.0, "rad/s")
     max_angle: float = num(0.2, 0.0, 0.5, "rad")
-    dfz_admittance: float = num(1e-4, 0.0, 0.01, "m/(N s)")
+    dfz_admittance: float = num(2.5e-4, 0.0, 0.01, "m/(N s)")
     dfz_damping: float = num(0.0, 0.0, 100.0, "1/s")
     vdc_frequency: float = num(1.0, 0.0, 100.0, "1/s")
     max_height_offset: float = num(0.04, 0.0, 0.2, "m")

@@ -72,7 +72,7 @@ nominal_posture_deg:
   L_WRIST_R: -30.0
 # the ZMP lag rho of (15) per controller period (plant 1 ms), identified standing by scripts/identify_zmp_lag.py
 zmp_lag:
-  - {period: 0.001, rho: 93.3}
-  - {period: 0.002, rho: 119.9}
-  - {period: 0.004, rho: 209.3}
-  - {period: 0.005, rho: 362.9}
+  - {period: 0.001, rho: 134.7}
+  - {period: 0.002, rho: 173.4}
+  - {period: 0.004, rho: 323.9}
+  - {period: 0.005, rho: 5526.2}  # saturated: the ZMP passes the command within one tick

@@ -72,7 +72,7 @@ class FootDampingConfig(Section):
     relative vertical velocity = ``dfz_admittance`` x force-difference error - ``dfz_damping`` x height difference;
     ``vdc_frequency`` pulls the mean height offset back to 0."""
 
-    cop_admittance: float = num(0.003, 0.0, 0.1, "rad/(N m s)")
+    cop_admittance: float = num(0.005, 0.0, 0.1, "rad/(N m s)")
     max_angular_velocity: float = num(0.3, 0.0, 10.0, "rad/s")
     max_angle: float = num(0.2, 0.0, 0.5, "rad")
     dfz_admittance: float = num(2.5e-4, 0.0, 0.01, "m/(N s)")

@@ -60,6 +60,18 @@ def test_the_zmp_lag_follows_the_period():
     assert scenario_setup(cfg).cfg.st.zmp_lag_rho == table[0.004]
 
 
+def test_a_robot_model_without_a_zmp_lag_table_needs_st_zmp_lag_rho():
+    from lomanip.config import ConfigError, RobotModel
+    from lomanip.diagram.setup import resolve_zmp_lag
+
+    cfg = load_scenario(resolve_scenario_path("stand"))
+    with pytest.raises(ConfigError, match=r"st\.zmp_lag_rho: must be set .* has no zmp_lag table"):
+        resolve_zmp_lag(cfg, RobotModel())
+    cfg.st.zmp_lag_rho = 250.0  # given: kept, whatever the model
+    resolve_zmp_lag(cfg, RobotModel())
+    assert cfg.st.zmp_lag_rho == 250.0
+
+
 @pytest.mark.parametrize("dt", [0.001, 0.002, 0.005])
 def test_hand_impedance_transition_is_exact_at_every_period(dt):
     """Stepping the discretised impedance for 0.1 s gives the continuous step response at any period."""

@@ -11,7 +11,7 @@ import numpy as np
 
 from lomanip.config.controller import IkConfig
 from lomanip.config.scenario import ScenarioConfig
-from lomanip.config.schema import ConfigError
+from lomanip.config.schema import ConfigError, require
 from lomanip.objects import make_object
 from lomanip.plan import ObjectPlan, ReferencePlan, check_applied_hand_loads
 from lomanip.robot import FEET, HANDS, control_robot, load_robot_model, model_mass, nominal_configuration
@@ -51,8 +51,7 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     plan impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out
     of reach) raises a ConfigError naming the YAML field here, before any plant is built."""
     model = load_robot_model(cfg.robot.model)
-    if cfg.st.zmp_lag_rho == 0.0:  # the robot's, identified at this controller period (the resolved config says which)
-        cfg.st.zmp_lag_rho = model.zmp_lag_rho(cfg.pg.dt)
+    resolve_zmp_lag(cfg, model)
     ctrl = control_robot(model)
     mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
     obj = make_object(cfg)
@@ -73,6 +72,16 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), obj=object_plan)
     check_applied_hand_loads(cfg, plan)
     return ScenarioSetup(cfg, model, ctrl, mass, plan, q0, q_posture, obj, pose0, rotations)
+
+
+def resolve_zmp_lag(cfg: ScenarioConfig, model) -> None:
+    """``st.zmp_lag_rho`` 0 becomes the robot model's rho at ``pg.dt`` (its ``zmp_lag`` table), so the resolved config
+    says which rho the run used; a model without a table is a ConfigError naming the field."""
+    if cfg.st.zmp_lag_rho != 0.0:
+        return
+    require(bool(model.zmp_lag), "st.zmp_lag_rho",
+            f"must be set (in [1, 1e4] rad/s): robot model {cfg.robot.model!r} has no zmp_lag table", 0.0)
+    cfg.st.zmp_lag_rho = model.zmp_lag_rho(cfg.pg.dt)
 
 
 def start_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, mass: float) -> np.ndarray:

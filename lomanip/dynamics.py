@@ -95,6 +95,20 @@ def zmp_scale_offset_arrays(
     return kappa, gamma
 
 
+def zmp_scale_offset_floats(mass: float, contacts, gravity: float = GRAVITY) -> tuple[float, float, float]:
+    """Eqs. (3d)-(3f) for one tick, in float arithmetic (no numpy call: the estimator's and the stabilizer's hot
+    path; ``zmp_scale_offset_arrays`` is the vectorised form the planners use over a horizon): ``contacts`` a sequence
+    of (position, moment, force) 3-sequences, ZMP height 0 and no vertical CoM acceleration. Returns
+    (kappa, gamma_x, gamma_y); kappa is not checked (measured wrenches: the caller saturates it)."""
+    zeta = mass * gravity  # (3d)
+    fz = gx = gy = 0.0
+    for p, n, f in contacts:
+        fz += f[2]
+        gx += p[2] * f[0] - p[0] * f[2] + n[1]  # (3e)
+        gy += p[2] * f[1] - p[1] * f[2] - n[0]  # (3f)
+    return 1.0 - fz / zeta, gx / zeta, gy / zeta
+
+
 def zmp_scale_offset(
     mass: float,
     wrenches: Iterable[ExternalWrench],

@@ -1,4 +1,8 @@
-"""Small rotation and vector helpers (pure numpy, no per-call allocation beyond the result)."""
+"""Small rotation and vector helpers (pure numpy, no per-call allocation beyond the result).
+
+The controller's hot paths use the float kernels (``rpy_entries``, ``angles_of_entries``, ``log_entries``,
+``orientation_error_floats``): tuples of Python floats, a fraction of a microsecond per operation where each numpy
+call on a 3-vector costs about one. The array functions wrap them."""
 
 from __future__ import annotations
 
@@ -7,7 +11,7 @@ import math
 import numpy as np
 
 
-def _rpy_entries(rpy) -> tuple:
+def rpy_entries(rpy) -> tuple:
     """Rows of R = Rz(yaw) Ry(pitch) Rx(roll) as tuples of floats."""
     r, p, y = rpy
     cr, sr, cp, sp_, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
@@ -20,7 +24,7 @@ def _rpy_entries(rpy) -> tuple:
 
 def rotation_rpy(rpy) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    return np.array(_rpy_entries(rpy))
+    return np.array(rpy_entries(rpy))
 
 
 def clamp(x, lo, hi) -> np.ndarray:
@@ -37,14 +41,15 @@ def skew(v) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def _angles_of_entries(r00, r10, r20, r21, r22) -> np.ndarray:
-    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll) from the five entries of R the angles need."""
-    return np.array([math.atan2(r21, r22), math.atan2(-r20, math.hypot(r00, r10)), math.atan2(r10, r00)])
+def angles_of_entries(r00, r10, r20, r21, r22) -> tuple:
+    """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll) from the five entries of R the angles need (floats)."""
+    return math.atan2(r21, r22), math.atan2(-r20, math.hypot(r00, r10)), math.atan2(r10, r00)
 
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     """(roll, pitch, yaw) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    return _angles_of_entries(R[0, 0], R[1, 0], R[2, 0], R[2, 1], R[2, 2])
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
+    return np.array(angles_of_entries(r00, r10, r20, r21, r22))
 
 
 def rpy_from_quaternion(q) -> np.ndarray:
@@ -53,17 +58,17 @@ def rpy_from_quaternion(q) -> np.ndarray:
     w, x, y, z = np.asarray(q, dtype=float).tolist()
     n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w * n, x * n, y * n, z * n
-    return _angles_of_entries(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y),
-                              2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+    return np.array(angles_of_entries(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y),
+                              2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)))
 
 
-def _log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> np.ndarray:
-    """Rotation vector of the rotation matrix with these entries (row-major), in float arithmetic."""
+def log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> tuple:
+    """Rotation vector (3 floats) of the rotation matrix with these entries (row-major), in float arithmetic."""
     c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
     angle = math.acos(c)
     vx, vy, vz = r21 - r12, r02 - r20, r10 - r01
     if angle < 1e-6:
-        return np.array([0.5 * vx, 0.5 * vy, 0.5 * vz])
+        return 0.5 * vx, 0.5 * vy, 0.5 * vz
     if angle > math.pi - 1e-4:  # near pi: the axis from the symmetric part
         ax = math.sqrt(max(0.5 * (r00 + 1.0), 0.0))
         ay = math.sqrt(max(0.5 * (r11 + 1.0), 0.0))
@@ -72,23 +77,29 @@ def _log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> np.ndarray:
             ay = math.copysign(ay, r01 + r10)
             az = math.copysign(az, r02 + r20)
         s = angle / math.sqrt(ax * ax + ay * ay + az * az)
-        return np.array([s * ax, s * ay, s * az])
+        return s * ax, s * ay, s * az
     s = angle / (2.0 * math.sin(angle))
-    return np.array([s * vx, s * vy, s * vz])
+    return s * vx, s * vy, s * vz
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector w with exp([w]x) = R."""
-    return _log_entries(*np.asarray(R, dtype=float).ravel().tolist())
+    return np.array(log_entries(*np.asarray(R, dtype=float).ravel().tolist()))
 
 
 def orientation_error(rpy, R: np.ndarray) -> np.ndarray:
     """Rotation vector of R_t R^T with R_t = rotation_rpy(rpy): the world-frame rotation taking R to the target
     (what ``rotation_log(rotation_rpy(rpy) @ R.T)`` gives, in float arithmetic without numpy's per-call overhead)."""
-    t = _rpy_entries(rpy)
-    m = R.tolist()
-    e = [t[i][0] * m[j][0] + t[i][1] * m[j][1] + t[i][2] * m[j][2] for i in range(3) for j in range(3)]
-    return _log_entries(*e)
+    return np.array(orientation_error_floats(rpy, R.tolist()))
+
+
+def orientation_error_floats(rpy, m) -> tuple:
+    """``orientation_error`` of the rotation with rows ``m`` (nested sequences of floats), as 3 floats."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = rpy_entries(rpy)
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m[0][:3], m[1][:3], m[2][:3]
+    return log_entries(a0 * m00 + a1 * m01 + a2 * m02, a0 * m10 + a1 * m11 + a2 * m12, a0 * m20 + a1 * m21 + a2 * m22,
+                       b0 * m00 + b1 * m01 + b2 * m02, b0 * m10 + b1 * m11 + b2 * m12, b0 * m20 + b1 * m21 + b2 * m22,
+                       c0 * m00 + c1 * m01 + c2 * m02, c0 * m10 + c1 * m11 + c2 * m12, c0 * m20 + c1 * m21 + c2 * m22)
 
 
 def rotation_exp(w: np.ndarray) -> np.ndarray:

@@ -8,6 +8,7 @@ import pytest
 from lomanip.config import IkConfig
 from lomanip.robot import FEET, HANDS, control_robot
 from lomanip.spatial import rotation_log, rotation_rpy
+from lomanip.systems.bundle import as_block
 from lomanip.systems.diff_ik import DifferentialIK, IkTargets, WholeBodyIK, integrate_configuration
 
 DT = 0.002
@@ -142,7 +143,7 @@ def test_leaf_system_outputs_the_control_robot_joints_in_actuator_order(robot):
     against distinct joint values so that no two joints can be swapped unseen."""
     q0 = robot.q_nominal.copy()
     q0[7:] += 1e-3 * np.arange(1, q0.size - 6)
-    sys = DifferentialIK(robot, IkConfig(), DT, q0, robot.q_nominal, np.array([0, 0, 0.825]))
+    sys = as_block("ik", DifferentialIK(robot, IkConfig(), DT, q0, robot.q_nominal, np.array([0, 0, 0.825])))
     ctx = sys.CreateDefaultContext()
     x = sys.GetOutputPort("desired_state").Eval(ctx)
     plant = robot.plant
@@ -188,7 +189,7 @@ def test_leaf_system_feeds_forward_the_static_torques_in_actuator_order(robot, e
     """After one tick the ``feedforward_torque`` output is the static torques of the solve's configuration under the QP's
     foot wrenches (feet in contact) and the hand wrenches, in actuator order; zero when ``torque_feedforward`` is off."""
     cfg = IkConfig(torque_feedforward=enabled)
-    sys = DifferentialIK(robot, cfg, DT, robot.q_nominal, robot.q_nominal, np.array([0, 0, 0.825]))
+    sys = as_block("ik", DifferentialIK(robot, cfg, DT, robot.q_nominal, robot.q_nominal, np.array([0, 0, 0.825])))
     ctx = sys.CreateDefaultContext()
     ik = WholeBodyIK(robot, cfg, DT, robot.q_nominal)
     t = nominal_targets(ik, robot)
@@ -227,7 +228,7 @@ def _ik_block(robot, contact=(1.0, 1.0), sole_shift=(0.0, 0.0), cfg=None):
     ``sole_shift`` (xy) from the control robot's."""
     ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
     t = nominal_targets(ik, robot)
-    sys = DifferentialIK(robot, cfg or IkConfig(), DT, robot.q_nominal, robot.q_nominal, t.com)
+    sys = as_block("ik", DifferentialIK(robot, cfg or IkConfig(), DT, robot.q_nominal, robot.q_nominal, t.com))
     ctx = sys.CreateDefaultContext()
     sys.GetInputPort("com_target").FixValue(ctx, t.com)
     sys.GetInputPort("com_vel_target").FixValue(ctx, np.zeros(3))

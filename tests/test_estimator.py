@@ -6,6 +6,7 @@ import pytest
 from lomanip.dynamics import GRAVITY, omega, wrench_zmp, zmp_scale_offset_arrays
 from lomanip.robot import control_robot
 from lomanip.spatial import cross3
+from lomanip.systems.bundle import as_block
 from lomanip.systems.estimator import StateEstimator
 
 W = omega(0.825)
@@ -14,7 +15,7 @@ W = omega(0.825)
 @pytest.fixture(scope="module")
 def model():
     robot = control_robot()
-    est = StateEstimator(robot, W)
+    est = as_block("est", StateEstimator(robot, W))
     rng = np.random.default_rng(0)
     q = robot.q_nominal.copy()
     v = np.zeros(robot.plant.num_velocities())

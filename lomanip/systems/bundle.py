@@ -1,4 +1,4 @@
-"""Several named output ports that slice one cached computation.
+"""Several named output ports that slice one cached computation, and several named inputs read as one vector.
 
 A block whose outputs all come from one computation (a QP solve, a feedback law) declares a hidden ``bundle`` port
 computing them together; each named port copies its slice, so the computation runs once per input change.
@@ -6,12 +6,16 @@ computing them together; each named port copies its slice, so the computation ru
 The named slice ports are Python callbacks (a few microseconds each through pybind, per evaluation). Diagrams wire
 from ``BundleTaps`` instead: one C++ ``Demultiplexer`` per block slices its bundle, so a tick pays one Python
 callback per block rather than one per signal. The named ports stay for users and tests that evaluate a block alone.
+
+Inputs the other way round: a block that reads many signals per tick declares them with ``declare_inputs`` as one
+vector input port, and ``as_block`` puts a C++ ``Multiplexer`` in front of it whose inputs are the block's named
+ports: a tick pays one input evaluation (about 1.5 us from Python) per block rather than one per signal.
 """
 
 from __future__ import annotations
 
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
-from pydrake.systems.primitives import Demultiplexer
+from pydrake.systems.primitives import Demultiplexer, Multiplexer
 
 
 def declare_bundle(system: LeafSystem, sizes: dict[str, int], calc, prerequisites,
@@ -35,6 +39,21 @@ def declare_bundle(system: LeafSystem, sizes: dict[str, int], calc, prerequisite
     if not hasattr(system, "bundle_layouts"):
         system.bundle_layouts = {}
     system.bundle_layouts[bundle] = dict(layout)
+    return layout, port
+
+
+def declare_inputs(system: LeafSystem, sizes: dict[str, int], name: str = "inputs") -> tuple[dict[str, slice], object]:
+    """Declare the vector input port ``name`` carrying the signals of ``sizes`` in order. Returns (slices by signal,
+    the port); the layout is also kept on the system (``input_layouts[name]``). ``as_block`` gives the block one
+    named input port per signal (a C++ Multiplexer feeding this port): wire and fix the block's inputs there."""
+    layout, i = {}, 0
+    for signal, n in sizes.items():
+        layout[signal] = slice(i, i + n)
+        i += n
+    port = system.DeclareVectorInputPort(name, i)
+    if not hasattr(system, "input_layouts"):
+        system.input_layouts = {}
+    system.input_layouts[name] = dict(layout)
     return layout, port
 
 
@@ -67,19 +86,29 @@ class BundleTaps:
 
 
 def as_block(name: str, system):
-    """``system`` as one named block of a diagram: itself when it declares no bundle, otherwise a Diagram named
-    ``name`` holding it and one ``Demultiplexer`` per bundle, exporting every input port and every named output
-    (bundle slices from the demultiplexer, other outputs from the system) under their names. A parent diagram's
-    picture then shows named wires, and a tick still pays one Python callback per bundle."""
+    """``system`` as one named block of a diagram: itself when it declares no bundle and no multiplexed inputs,
+    otherwise a Diagram named ``name`` holding it, one ``Demultiplexer`` per bundle and one ``Multiplexer`` per
+    ``declare_inputs`` port, exporting every named input (multiplexed signals to the multiplexer, other inputs to the
+    system) and every named output (bundle slices from the demultiplexer, other outputs from the system) under their
+    names. A parent diagram's picture then shows named wires, and a tick still pays one Python callback per bundle
+    and one input evaluation per multiplexed port."""
     layouts = getattr(system, "bundle_layouts", {})
-    if not layouts:
+    inputs = getattr(system, "input_layouts", {})
+    if not layouts and not inputs:
         system.set_name(name)
         return system
     b = DiagramBuilder()
     b.AddNamedSystem(name, system)
     for i in range(system.num_input_ports()):
         port = system.get_input_port(i)
-        b.ExportInput(port, port.get_name())
+        layout = inputs.get(port.get_name())
+        if layout is None:
+            b.ExportInput(port, port.get_name())
+            continue
+        mux = b.AddNamedSystem(f"{port.get_name()}_mux", Multiplexer([sl.stop - sl.start for sl in layout.values()]))
+        b.Connect(mux.get_output_port(0), port)
+        for j, signal in enumerate(layout):
+            b.ExportInput(mux.get_input_port(j), signal)
     tapped = set()
     for bundle, layout in layouts.items():
         demux = b.AddNamedSystem(f"{bundle}_slices", Demultiplexer([sl.stop - sl.start for sl in layout.values()]))

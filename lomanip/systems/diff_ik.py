@@ -44,49 +44,40 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from lomanip.config.controller import IkConfig
 from lomanip.dcm_control import low_pass_gain, rate_gain
 from lomanip.robot import FEET, HANDS, Jvrc
-from lomanip.spatial import clamp, orientation_error
+from lomanip.spatial import clamp, orientation_error_floats
+from lomanip.systems.bundle import declare_inputs
 
 INF = 1e30
+_ZERO3 = (0.0, 0.0, 0.0)
+_ZERO6 = (0.0,) * 6
+TAIL = 30  # DifferentialIK's state after q and v (``DifferentialIK._tail``)
 
 
-def feedback(out: np.ndarray, r: int, feedforward, error: np.ndarray, gain: float, limit: float) -> None:
-    """out[r:r+3] = feedforward + gain * error, the feedback term scaled down to norm ``limit`` if longer (float
-    arithmetic: a few numpy calls fewer per task). ``feedforward`` None means zero."""
-    ex, ey, ez = error.tolist()
+def feedback(feedforward, error, gain: float, limit: float) -> tuple:
+    """feedforward + gain * error (3 floats each), the feedback term scaled down to norm ``limit`` if longer (float
+    arithmetic: no numpy call per task)."""
+    ex, ey, ez = error
     n = gain * math.sqrt(ex * ex + ey * ey + ez * ez)
     k = gain * (limit / n) if n > limit else gain
-    if feedforward is None:
-        out[r : r + 3] = (k * ex, k * ey, k * ez)
-    else:
-        fx, fy, fz = feedforward.tolist()
-        out[r : r + 3] = (fx + k * ex, fy + k * ey, fz + k * ez)
-
-
-def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of quaternions (w, x, y, z)."""
-    return np.array(
-        [
-            a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-            a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-            a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-            a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-        ]
-    )
+    fx, fy, fz = feedforward
+    return fx + k * ex, fy + k * ey, fz + k * ez
 
 
 def integrate_configuration(q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
     """q (quaternion w x y z, position, joints) advanced by v (angular velocity in world, linear velocity in world,
-    joint rates) over dt: the base rotation by the exact exponential map, then re-normalised."""
-    out = q.copy()
-    w = v[:3] * dt
-    angle = math.sqrt(w @ w)
+    joint rates) over dt: the base rotation by the exact exponential map (R_new = exp(w dt) R, a world-frame angular
+    velocity), then re-normalised."""
+    out = q + dt * np.concatenate((v[:1], v))  # joints and base position; the quaternion's entries are replaced
+    wx, wy, wz = (v[:3] * dt).tolist()
+    angle = math.sqrt(wx * wx + wy * wy + wz * wz)
+    a0, a1, a2, a3 = q[:4].tolist()
     if angle > 1e-12:
         s = math.sin(0.5 * angle) / angle
-        dq = np.array([math.cos(0.5 * angle), w[0] * s, w[1] * s, w[2] * s])
-        quat = quaternion_multiply(dq, q[:4])  # world-frame angular velocity: R_new = exp(w) R
-        out[:4] = quat / math.sqrt(quat @ quat)
-    out[4:7] = q[4:7] + v[3:6] * dt
-    out[7:] = q[7:] + v[6:] * dt
+        c, x, y, z = math.cos(0.5 * angle), wx * s, wy * s, wz * s
+        a0, a1, a2, a3 = (c * a0 - x * a1 - y * a2 - z * a3, c * a1 + x * a0 + y * a3 - z * a2,
+                          c * a2 - x * a3 + y * a0 + z * a1, c * a3 + x * a2 - y * a1 + z * a0)
+    n = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)
+    out[:4] = (a0 * n, a1 * n, a2 * n, a3 * n)
     return out
 
 
@@ -155,9 +146,13 @@ class WholeBodyIK:
                          max_iter=2000, check_termination=5)
         self.osqp_calls = 0
         self.last_errors = np.zeros(6)
-        self.sole_positions = np.zeros((2, 3))  # of the configuration of the last solve
         self._J = np.zeros((33, nv))
-        self._target = np.zeros(33)
+        self._hand_rows = [True, True]  # whether a hand's rows of J and w may be non-zero
+        self._J[27:30, 0:3] = np.eye(3)  # the base's angular velocity is v[0:3] (world): constant rows
+        self.sole_positions = [(0.0,) * 3, (0.0,) * 3]  # of the configuration of the last solve
+        self._inv_dt = 1.0 / dt
+        self._v_min = -self._v_max
+        self._posture_gain = cfg.weight_posture * self._k_posture
         self._w = np.zeros(33)  # task weights (rows as in solve); the hands' are set per tick (active or not)
         self._w[0:3] = cfg.weight_com
         self._w[3:15] = cfg.weight_foot
@@ -165,7 +160,7 @@ class WholeBodyIK:
         self._w[30:33] = cfg.weight_torso
         self._sole_frames = [self._frames[f"{s}_sole"] for s in FEET]
         self._gripper_frames = [self._frames[f"{s}_gripper"] for s in HANDS]
-        self._upright_frames = [self._frames["base"], self._frames["torso"]]
+        self._torso_frame = self._frames["torso"]
 
     # -------------------------------------------------------------------- kinematics
     def set_q(self, q: np.ndarray) -> None:
@@ -187,72 +182,95 @@ class WholeBodyIK:
     # -------------------------------------------------------------------- the QP
     def solve(self, q: np.ndarray, t: IkTargets) -> np.ndarray:
         """Joint velocities v (nv) for one tick from configuration q."""
+        return self.solve_floats(q, t.com.tolist(), t.com_vel.tolist(), t.foot_pose.tolist(), t.foot_vel.tolist(),
+                                 t.hand_pose.tolist(), [bool(a) for a in t.hand_active], float(t.base_yaw))
+
+    def solve_floats(self, q: np.ndarray, com, com_vel, foot, foot_vel, hand, active, yaw: float) -> np.ndarray:
+        """``solve`` with the targets as Python floats (the fields of ``IkTargets`` as nested lists): the task errors
+        and feedback are float arithmetic per task, the Jacobians Drake's; H = J^T W J and g three numpy products."""
         cfg = self.cfg
-        self.set_q(q)
-        J, target, w = self._J, self._target, self._w
+        plant, ctx = self.plant, self.ctx
+        plant.SetPositions(ctx, q)
+        J, w = self._J, self._w
         errors = self.last_errors
         vmax, wmax = cfg.max_feedback_speed, cfg.max_feedback_rate
-        ctx, W, origin, kV = self.ctx, self._W, self._origin, JacobianWrtVariable.kV
-        jac = self.plant.CalcJacobianSpatialVelocity
+        W, origin, kV = self._W, self._origin, JacobianWrtVariable.kV
+        jac = plant.CalcJacobianSpatialVelocity
+        k_foot, k_hand, k_ori = self._k_foot, self._k_hand, self._k_orientation
         # CoM (rows 0..2)
-        J[0:3] = self.com_jacobian()
-        e = t.com - self.com()
-        errors[0] = math.sqrt(e @ e)
-        feedback(target, 0, t.com_vel, e, self._k_com, vmax)
+        J[0:3] = plant.CalcMassMatrix(ctx)[3:6]
+        J[0:3] *= self._inv_mass  # com_jacobian()
+        cx, cy, cz = plant.CalcCenterOfMassPositionInWorld(ctx).tolist()
+        tx, ty, tz = com
+        e = (tx - cx, ty - cy, tz - cz)
+        errors[0] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        rows = list(feedback(com_vel, e, self._k_com, vmax))
         # soles (rows 3..14) and grippers (rows 15..26): [angular; linear]
         for i in range(2):
             r = 3 + 6 * i
             frame = self._sole_frames[i]
-            X = frame.CalcPoseInWorld(ctx)
-            p = X.translation()
-            self.sole_positions[i] = p
+            m = frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist()
             J[r : r + 6] = jac(ctx, kV, frame, origin, W, W)
-            e_p = t.foot_pose[i, :3] - p
-            errors[1 + i] = math.sqrt(e_p @ e_p)
-            feedback(target, r, t.foot_vel[i, 3:], orientation_error(t.foot_pose[i, 3:], X.rotation().matrix()),
-                     self._k_foot, wmax)
-            feedback(target, r + 3, t.foot_vel[i, :3], e_p, self._k_foot, vmax)
+            p = (m[0][3], m[1][3], m[2][3])
+            self.sole_positions[i] = p
+            tp, tv = foot[i], foot_vel[i]
+            e = (tp[0] - p[0], tp[1] - p[1], tp[2] - p[2])
+            errors[1 + i] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+            rows += feedback(tv[3:], orientation_error_floats(tp[3:], m), k_foot, wmax)
+            rows += feedback(tv[:3], e, k_foot, vmax)
         for i in range(2):
             r = 15 + 6 * i
-            if not t.hand_active[i]:
-                w[r : r + 6] = 0.0
-                J[r : r + 6] = 0.0
-                target[r : r + 6] = 0.0
+            if not active[i]:
+                if self._hand_rows[i]:  # zero the rows once, when the hand leaves contact
+                    w[r : r + 6] = 0.0
+                    J[r : r + 6] = 0.0
+                    self._hand_rows[i] = False
+                rows += _ZERO6
                 continue
             frame = self._gripper_frames[i]
-            X = frame.CalcPoseInWorld(ctx)
+            m = frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist()
             J[r : r + 6] = jac(ctx, kV, frame, origin, W, W)
-            e_p = t.hand_pose[i, :3] - X.translation()
-            errors[3 + i] = math.sqrt(e_p @ e_p)
-            feedback(target, r, None, orientation_error(t.hand_pose[i, 3:], X.rotation().matrix()), self._k_hand,
-                     wmax)
-            feedback(target, r + 3, None, e_p, self._k_hand, vmax)
+            tp = hand[i]
+            e = (tp[0] - m[0][3], tp[1] - m[1][3], tp[2] - m[2][3])
+            errors[3 + i] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+            rows += feedback(_ZERO3, orientation_error_floats(tp[3:], m), k_hand, wmax)
+            rows += feedback(_ZERO3, e, k_hand, vmax)
             w[r : r + 6] = cfg.weight_hand
-        # base and torso upright, facing the feet's mean yaw (rows 27..32)
-        upright = (0.0, 0.0, t.base_yaw)
-        for k, frame in enumerate(self._upright_frames):
-            r = 27 + 3 * k
-            J[r : r + 3] = jac(ctx, kV, frame, origin, W, W)[:3]
-            feedback(target, r, None, orientation_error(upright, frame.CalcPoseInWorld(ctx).rotation().matrix()),
-                     self._k_orientation, wmax)
+            self._hand_rows[i] = True
+        # base and torso upright, facing the feet's mean yaw (rows 27..32); the floating base's angular velocity is
+        # v[0:3] in world, so its rows of J are constant (set in __init__)
+        upright = (0.0, 0.0, yaw)
+        rows += feedback(_ZERO3, orientation_error_floats(upright, self._base_rotation(q)), k_ori, wmax)
+        frame = self._torso_frame
+        J[30:33] = jac(ctx, kV, frame, origin, W, W)[:3]
+        rows += feedback(_ZERO3, orientation_error_floats(upright, frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist()),
+                         k_ori, wmax)
         WJ = w[:, None] * J
         H = J.T @ WJ
-        g = WJ.T @ target
+        g = WJ.T @ rows
         # posture regularisation on the joints
-        wp = cfg.weight_posture
         H.flat[:: self.nv + 1] += self._diag  # posture weight on the joints, regularisation on all
-        g[6:] += wp * self._k_posture * (self.q_nominal[7:] - q[7:])
+        qj = q[7:]
+        g[6:] += self._posture_gain * (self.q_nominal[7:] - qj)
         # bounds over the tick
-        lo = np.maximum((self._q_lo - q[7:]) / self.dt, -self._v_max)
-        hi = np.minimum((self._q_hi - q[7:]) / self.dt, self._v_max)
-        lo = np.minimum(lo, hi)  # a joint already beyond a limit may only move back
+        lo = np.maximum((self._q_lo - qj) * self._inv_dt, self._v_min)
+        hi = np.minimum((self._q_hi - qj) * self._inv_dt, self._v_max)
+        np.minimum(lo, hi, out=lo)  # a joint already beyond a limit may only move back
         _, v, info = dposv(H, g)  # H is symmetric positive definite (regularised): Cholesky
         if info != 0:
             v = np.linalg.solve(H, g)
         vj = v[6:]
-        if self.always_osqp or np.maximum(lo - vj, vj - hi).max() > 1e-12:
+        if self.always_osqp or np.count_nonzero(vj < lo - 1e-12) or np.count_nonzero(vj > hi + 1e-12):
             v = self._solve_bounded(H, g, lo, hi, v)
         return v
+
+    @staticmethod
+    def _base_rotation(q: np.ndarray) -> tuple:
+        """Rows of the floating base's rotation matrix from its quaternion q[0:4] (w, x, y, z; unit)."""
+        w, x, y, z = q[:4].tolist()
+        return ((1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+                (2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
+                (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)))
 
     def _solve_bounded(self, H, g, lo, hi, v0):
         self.osqp_calls += 1
@@ -281,7 +299,7 @@ class WholeBodyIK:
         # gravity: tau_g = sum_i J_i^T m_i g = M J_com^T g, J_com being the solve's rows 0..2 (exact, and free here:
         # no separate CalcGravityGeneralizedForces evaluation per tick)
         gen = J[0:3].T @ self._weight
-        gen += J[3:15].T @ foot_wrenches.ravel() + J[15:27].T @ hand_wrenches.ravel()
+        gen += J[3:15].T @ np.ravel(foot_wrenches) + J[15:27].T @ np.ravel(hand_wrenches)
         return -gen
 
     def step(self, q: np.ndarray, t: IkTargets) -> tuple[np.ndarray, np.ndarray]:
@@ -290,11 +308,12 @@ class WholeBodyIK:
 
 
 class DifferentialIK(LeafSystem):
-    """Inputs: ``com_target`` 3, ``com_vel_target`` 3, ``com_acc_command`` 3 (the ST's c'^d, dc'^d, ddc^c),
-    ``{left,right}_foot_pose`` 6 / ``_velocity`` 6 (foot damping commands), ``{left,right}_hand_pose`` 6,
-    ``hands_active`` 2, ``{left,right}_sole_measured`` 6 (estimator), ``contact_phase`` 2,
-    ``{left,right}_foot_wrench`` 6 (the QP's, world axes, moment about the sole centre, force) and ``hand_wrenches`` 18
-    (world; per hand position, moment about it, force; acting on the robot) for the feed-forward (unconnected: zero).
+    """Inputs (named ports of the block, ``as_block``; one multiplexed vector for the LeafSystem): ``com_target`` 3,
+    ``com_vel_target`` 3, ``com_acc_command`` 3 (the ST's c'^d, dc'^d, ddc^c), ``{left,right}_foot_pose`` 6 /
+    ``_velocity`` 6 (foot damping commands), ``{left,right}_hand_pose`` 6, ``hands_active`` 2,
+    ``{left,right}_sole_measured`` 6 (estimator), ``contact_phase`` 2, ``{left,right}_foot_wrench`` 6 (the QP's, world
+    axes, moment about the sole centre, force) and ``hand_wrenches`` 18 (world; per hand position, moment about it,
+    force; acting on the robot) for the feed-forward.
     Outputs: ``desired_state`` 2 x 32 (joint q, v in actuator order, for the plant), ``q`` (control robot
     configuration), ``com_command`` 6 (the CoM position and velocity the CoM task tracked), ``task_errors`` 6 (CoM,
     soles, grippers position errors), ``anchor_offset`` 3, ``feedforward_torque`` 32 (actuator order; zero when
@@ -307,6 +326,12 @@ class DifferentialIK(LeafSystem):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ()
     LOGGED_FULL = ("com_command", "task_errors", "anchor_offset")
+    INPUTS = {
+        "com_target": 3, "com_vel_target": 3, "com_acc_command": 3, "hands_active": 2,
+        "left_foot_pose": 6, "left_foot_velocity": 6, "right_foot_pose": 6, "right_foot_velocity": 6,
+        "left_hand_pose": 6, "right_hand_pose": 6, "left_sole_measured": 6, "right_sole_measured": 6,
+        "contact_phase": 2, "left_foot_wrench": 6, "right_foot_wrench": 6, "hand_wrenches": 18,
+    }
 
     def __init__(self, robot: Jvrc, cfg: IkConfig, dt: float, q0: np.ndarray, q_nominal: np.ndarray,
                  com0: np.ndarray):
@@ -316,27 +341,15 @@ class DifferentialIK(LeafSystem):
         plant = robot.plant
         self._q_index = np.array([plant.GetJointByName(n).position_start() for n in robot.joint_names])
         self._v_index = np.array([plant.GetJointByName(n).velocity_start() for n in robot.joint_names])
-        self._in = {}
-        for name, n in (("com_target", 3), ("com_vel_target", 3), ("com_acc_command", 3), ("hands_active", 2)):
-            self._in[name] = self.DeclareVectorInputPort(name, n)
-        for side in FEET:
-            self._in[f"{side}_foot_pose"] = self.DeclareVectorInputPort(f"{side}_foot_pose", 6)
-            self._in[f"{side}_foot_velocity"] = self.DeclareVectorInputPort(f"{side}_foot_velocity", 6)
-        for side in HANDS:
-            self._in[f"{side}_hand_pose"] = self.DeclareVectorInputPort(f"{side}_hand_pose", 6)
-        for side in FEET:
-            self._in[f"{side}_sole_measured"] = self.DeclareVectorInputPort(f"{side}_sole_measured", 6)
-        self._in["contact_phase"] = self.DeclareVectorInputPort("contact_phase", 2)
-        for side in FEET:
-            self._in[f"{side}_foot_wrench"] = self.DeclareVectorInputPort(f"{side}_foot_wrench", 6)
-        self._in["hand_wrenches"] = self.DeclareVectorInputPort("hand_wrenches", 18)
+        self._lay, self._inputs = declare_inputs(self, self.INPUTS)
+        self._anchor_gain = low_pass_gain(dt, cfg.anchor_period)
         nq, nv = plant.num_positions(), plant.num_velocities()
         self._nq, self._nv = nq, nv
-        # state: q, v, commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts, contact flags,
-        # the control robot's soles at the last solve and whether there was one (the anchor compares them with the
-        # measured soles), the feed-forward torques
+        # state: q, v, then TAIL: the commanded CoM (position, velocity), task errors, anchor delta, per-sole shifts,
+        # contact flags, the control robot's soles at the last solve and whether there was one (the anchor compares
+        # them with the measured soles); the feed-forward torques close the state
         nj = len(robot.joint_names)
-        self._ff_start = nq + nv + 30  # the feed-forward torques (nj) close the state
+        self._ff_start = nq + nv + TAIL
         x0 = np.concatenate([q0, np.zeros(nv), com0, np.zeros(3), np.zeros(6), np.zeros(3), np.zeros(6), np.ones(2),
                              np.zeros(6), np.zeros(1), np.zeros(nj)])
         self._x = self.DeclareDiscreteState(BasicVector(x0))
@@ -348,119 +361,105 @@ class DifferentialIK(LeafSystem):
         self.DeclareVectorOutputPort("task_errors", 6, self._calc_err, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("anchor_offset", 3, self._calc_anchor, prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("feedforward_torque", nj, self._calc_ff, prerequisites_of_calc=st)
-        self._foot_w = np.zeros((2, 6))
-        self._hand_w = np.zeros((2, 6))
-        self._foot = np.zeros((2, 6))
-        self._foot_v = np.zeros((2, 6))
-        self._hand = np.zeros((2, 6))
 
-    def _split(self, x):
-        nq, nv = self._nq, self._nv
-        return x[:nq], x[nq : nq + nv], x[nq + nv : nq + nv + 3], x[nq + nv + 3 : nq + nv + 6]
+    def _tail(self, x: np.ndarray) -> list:
+        """The state after q and v as floats: [c_cmd 3, dc_cmd 3, task errors 6, anchor delta 3, sole shifts 2 x 3,
+        previous contact flags 2, the control robot's soles at the last solve 2 x 3, 1.0 once there was a solve]."""
+        o = self._nq + self._nv
+        return x[o : o + TAIL].tolist()
 
-    def _tail(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(anchor delta (3), per-sole shifts (2, 3), previous contact flags (2), the control robot's soles at the last
-        solve (2, 3), 1.0 once there was a solve) from the state."""
-        o = self._nq + self._nv + 12
-        return (x[o : o + 3], x[o + 3 : o + 9].reshape(2, 3), x[o + 9 : o + 11], x[o + 11 : o + 17].reshape(2, 3),
-                x[o + 17])
-
-    def _anchor(self, context, delta: np.ndarray, soles: np.ndarray, solved: float) -> np.ndarray:
+    def _anchor(self, delta: list, soles: tuple, solved: float, contact: list, u: list) -> list:
         """Low-passed xy offset of the measured stance soles from the control robot's (``soles``, as of the last
         tick's solve: they do not move in stance)."""
-        if self.cfg.anchor_period <= 0.0:
+        n = contact[0] + contact[1]
+        if self.cfg.anchor_period <= 0.0 or n == 0 or solved < 0.5:
             return delta
-        contact = self._in["contact_phase"].Eval(context) > 0.5
-        if not contact.any() or solved < 0.5:
-            return delta
-        offset = np.zeros(3)
+        ox = oy = 0.0
         for i, side in enumerate(FEET):
             if contact[i]:
-                offset[:2] += self._in[f"{side}_sole_measured"].Eval(context)[:2] - soles[i, :2]
-        offset /= contact.sum()
-        return delta + low_pass_gain(self._dt, self.cfg.anchor_period) * (offset - delta)
+                m = u[self._lay[f"{side}_sole_measured"]]
+                ox += m[0] - soles[i][0]
+                oy += m[1] - soles[i][1]
+        a = self._anchor_gain
+        return [delta[0] + a * (ox / n - delta[0]), delta[1] + a * (oy / n - delta[1]), delta[2] - a * delta[2]]
 
     def _update(self, context, discrete_state):
+        lay, dt = self._lay, self._dt
         x = context.get_discrete_state(self._x).get_value()
-        q, _, c_cmd, dc_cmd = self._split(x)
-        delta_prev, shifts_prev, contact_prev, soles, solved = self._tail(x)
-        delta = self._anchor(context, delta_prev, soles, solved)
-        u = lambda name: self._in[name].Eval(context)  # noqa: E731
-        c_t, dc_t = u("com_target"), u("com_vel_target")
+        nq, o = self._nq, self._nq + self._nv
+        q = x[:nq]
+        tail = self._tail(x)
+        c_cmd, dc_cmd, delta_prev = tail[0:3], tail[3:6], tail[12:15]
+        shifts = [tail[15:18], tail[18:21]]
+        contact_prev, soles, solved = tail[21:23], (tail[23:26], tail[26:29]), tail[29]
+        u = self._inputs.Eval(context).tolist()
+        contact = [c > 0.5 for c in u[lay["contact_phase"]]]
+        delta = self._anchor(delta_prev, soles, solved, contact, u)
+        c_t, dc_t = u[lay["com_target"]], u[lay["com_vel_target"]]
         if self.cfg.com_mode == "integrate":
-            com, com_vel = c_cmd.copy(), dc_cmd.copy()
-            com[2], com_vel[2] = c_t[2], dc_t[2]
+            com, com_vel = [c_cmd[0], c_cmd[1], c_t[2]], [dc_cmd[0], dc_cmd[1], dc_t[2]]
         else:
             com, com_vel = c_t, dc_t
-        contact = u("contact_phase") > 0.5
-        com = com - delta
-        shifts = shifts_prev.copy()
+        com = [com[0] - delta[0], com[1] - delta[1], com[2] - delta[2]]
+        foot, foot_vel, hand = [], [], []
         for i, side in enumerate(FEET):
             if not contact[i] or contact_prev[i] < 0.5:  # swinging, or touching down now: follow delta
                 shifts[i] = delta
-            self._foot[i] = u(f"{side}_foot_pose")
-            self._foot_v[i] = u(f"{side}_foot_velocity")
-            self._foot[i, :3] -= shifts[i]
-        for i, side in enumerate(HANDS):
-            self._hand[i] = u(f"{side}_hand_pose")
-            self._hand[i, :3] -= delta
-        yaw = math.atan2(math.sin(self._foot[0, 5]) + math.sin(self._foot[1, 5]),
-                         math.cos(self._foot[0, 5]) + math.cos(self._foot[1, 5]))
-        targets = IkTargets(com, com_vel, self._foot, self._foot_v, self._hand, u("hands_active") > 0.5, yaw)
-        q_new, v = self.ik.step(q, targets)
+            f, sh = u[lay[f"{side}_foot_pose"]], shifts[i]
+            foot.append([f[0] - sh[0], f[1] - sh[1], f[2] - sh[2], f[3], f[4], f[5]])
+            foot_vel.append(u[lay[f"{side}_foot_velocity"]])
+        for side in HANDS:
+            h = u[lay[f"{side}_hand_pose"]]
+            hand.append([h[0] - delta[0], h[1] - delta[1], h[2] - delta[2], h[3], h[4], h[5]])
+        yaw = math.atan2(math.sin(foot[0][5]) + math.sin(foot[1][5]), math.cos(foot[0][5]) + math.cos(foot[1][5]))
+        active = [a > 0.5 for a in u[lay["hands_active"]]]
+        v = self.ik.solve_floats(q, com, com_vel, foot, foot_vel, hand, active, yaw)
+        q_new = integrate_configuration(q, v, dt)
         # the commanded CoM state for the next tick: integrate the ST's command acceleration
-        acc = u("com_acc_command")
-        dc_next = dc_cmd + self._dt * acc
-        c_next = c_cmd + self._dt * dc_cmd + 0.5 * self._dt**2 * acc
+        acc = u[lay["com_acc_command"]]
+        h2 = 0.5 * dt * dt
+        c_next = [c_cmd[k] + dt * dc_cmd[k] + h2 * acc[k] for k in range(3)]
+        dc_next = [dc_cmd[k] + dt * acc[k] for k in range(3)]
         out = discrete_state.get_mutable_vector(self._x).get_mutable_value()
-        nq, nv = self._nq, self._nv
         out[:nq] = q_new
-        out[nq : nq + nv] = v
-        out[nq + nv : nq + nv + 3] = c_next
-        out[nq + nv + 3 : nq + nv + 6] = dc_next
-        out[nq + nv + 6 : nq + nv + 12] = self.ik.last_errors
-        o = nq + nv + 12
-        out[o : o + 3] = delta
-        out[o + 3 : o + 9] = shifts.ravel()
-        out[o + 9 : o + 11] = contact
-        out[o + 11 : o + 17] = self.ik.sole_positions.ravel()  # of the configuration this solve started from
-        out[o + 17] = 1.0
+        out[nq:o] = v
+        ik = self.ik
+        # of the configuration this solve started from: the soles the next tick's anchor compares
+        out[o : o + TAIL] = (c_next + dc_next + ik.last_errors.tolist() + delta + shifts[0] + shifts[1]
+                             + [float(contact[0]), float(contact[1])] + list(ik.sole_positions[0])
+                             + list(ik.sole_positions[1]) + [1.0])
         if self.cfg.torque_feedforward:
-            out[self._ff_start :] = self._feedforward(context, contact)
+            out[self._ff_start :] = self._feedforward(u, contact)
 
-    def _feedforward(self, context, contact) -> np.ndarray:
+    def _feedforward(self, u: list, contact: list) -> np.ndarray:
         """The joint servo's feed-forward (actuator order): the static torques of the control robot's configuration
-        under gravity, the QP's foot wrenches (feet in contact) and the measured hand wrenches (unconnected: zero)."""
-        for i, side in enumerate(FEET):
-            port = self._in[f"{side}_foot_wrench"]
-            self._foot_w[i] = port.Eval(context) if contact[i] and port.HasValue(context) else 0.0
-        port = self._in["hand_wrenches"]
-        if port.HasValue(context):
-            h = port.Eval(context).reshape(2, 9)
-            self._hand_w[:] = h[:, 3:]
-        return self.ik.static_torques(self._foot_w, self._hand_w)[self._v_index]
+        under gravity, the QP's foot wrenches (feet in contact) and the measured hand wrenches."""
+        lay = self._lay
+        feet = [w for i, side in enumerate(FEET) for w in (u[lay[f"{side}_foot_wrench"]] if contact[i] else _ZERO6)]
+        h = u[lay["hand_wrenches"]]
+        return self.ik.static_torques(feet, h[3:9] + h[12:18])[self._v_index]
 
     def _calc_desired(self, context, output):
         x = context.get_discrete_state(self._x).get_value()
-        q, v, _, _ = self._split(x)
         o = output.get_mutable_value()
         n = self._q_index.size
-        o[:n] = q[self._q_index]
-        o[n:] = v[self._v_index]
+        o[:n] = x[self._q_index]
+        o[n:] = x[self._nq + self._v_index]
 
     def _calc_q(self, context, output):
-        output.get_mutable_value()[:] = self._split(context.get_discrete_state(self._x).get_value())[0]
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[: self._nq]
 
     def _calc_com_cmd(self, context, output):
-        _, _, c, dc = self._split(context.get_discrete_state(self._x).get_value())
-        output.get_mutable_value()[:] = np.concatenate([c, dc])
+        o = self._nq + self._nv
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[o : o + 6]
 
     def _calc_err(self, context, output):
-        x = context.get_discrete_state(self._x).get_value()
-        output.get_mutable_value()[:] = x[self._nq + self._nv + 6 : self._nq + self._nv + 12]
+        o = self._nq + self._nv
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[o + 6 : o + 12]
 
     def _calc_ff(self, context, output):
         output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[self._ff_start :]
 
     def _calc_anchor(self, context, output):
-        output.get_mutable_value()[:] = self._tail(context.get_discrete_state(self._x).get_value())[0]
+        o = self._nq + self._nv
+        output.get_mutable_value()[:] = context.get_discrete_state(self._x).get_value()[o + 12 : o + 15]

@@ -5,22 +5,25 @@ dc^a and DCM xi^a (6). The ZMP z^a comes from the foot F/T wrenches only (as the
 and the net ZMP of both feet's wrenches on the floor plane. Wrist F/T readings become hand wrenches in world at the
 gripper points, and give gamma^a, kappa^a (3d)-(3f).
 
-Inputs: ``robot_state`` (q, v of the robot), ``{left,right}_foot_ft`` 6 and ``{left,right}_hand_ft`` 6 (sensor frames).
+Inputs (named ports of the block, ``as_block``; one multiplexed vector for the LeafSystem): ``robot_state`` (q, v of
+the robot), ``{left,right}_foot_ft`` 6 and ``{left,right}_hand_ft`` 6 (sensor frames).
 Outputs: ``com`` 3, ``com_vel`` 3, ``dcm`` 2, ``zmp`` 2 (net, world), ``{left,right}_cop`` 2 (world),
 ``{left,right}_foot_wrench_sole`` 6 (ground on foot, at the sole centre, sole frame), ``foot_forces`` 2 (normal
 forces), ``hand_wrenches`` 18 (world; per hand position, moment, force), ``gamma`` 2, ``kappa`` 1, ``base_pose`` 6
 (xyz rpy), ``{left,right}_sole_pose`` 6.
+
+The arithmetic is per float (a tick's few hundred operations cost less as Python floats than as numpy calls on
+3-vectors); the kinematics are Drake's.
 """
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from lomanip import dynamics
 from lomanip.robot import FEET, HANDS, Jvrc
-from lomanip.spatial import cross3, rpy_from_rotation
-from lomanip.systems.bundle import declare_bundle
+from lomanip.spatial import angles_of_entries
+from lomanip.systems.bundle import declare_bundle, declare_inputs
 
 LOADED = 10.0  # N: a foot carrying less is not used for the ZMP
 
@@ -58,71 +61,77 @@ class StateEstimator(LeafSystem):
         self._omega = omega
         self._mass = robot.mass
         nx = plant.num_positions() + plant.num_velocities()
-        self._state = self.DeclareVectorInputPort("robot_state", nx)
-        self._foot = [self.DeclareVectorInputPort(f"{s}_foot_ft", 6) for s in FEET]
-        self._hand = [self.DeclareVectorInputPort(f"{s}_hand_ft", 6) for s in HANDS]
-        self._sole_offset = [np.asarray(robot.model.feet[s].sole_offset, float) for s in FEET]
-        self._grip_offset = [np.asarray(robot.model.hands[s].gripper_offset, float) for s in HANDS]
+        self._nx = nx
+        sizes = {"robot_state": nx} | {f"{s}_foot_ft": 6 for s in FEET} | {f"{s}_hand_ft": 6 for s in HANDS}
+        _, self._inputs = declare_inputs(self, sizes)
+        self._sole_offset = [tuple(float(c) for c in robot.model.feet[s].sole_offset) for s in FEET]
+        self._grip_offset = [tuple(float(c) for c in robot.model.hands[s].gripper_offset) for s in HANDS]
         self._foot_frames = [robot.foot_bodies[s].body_frame() for s in FEET]
         self._hand_frames = [robot.hand_bodies[s].body_frame() for s in HANDS]
+        self._base_frame = robot.base_body.body_frame()
         self.layout, self._bundle = declare_bundle(self, SIZES, self._calc, {self.all_input_ports_ticket()})
 
     def _calc(self, context, output):
-        plant, ctx = self._plant, self._ctx
-        plant.SetPositionsAndVelocities(ctx, self._state.Eval(context))
-        v = output.get_mutable_value()
-        lay = self.layout
-        com = plant.CalcCenterOfMassPositionInWorld(ctx)
-        com_vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx)
-        v[lay["com"]] = com
-        v[lay["com_vel"]] = com_vel
-        v[lay["dcm"]] = dynamics.dcm(com[:2], com_vel[:2], self._omega)  # (6)
-        n_net = np.zeros(3)
-        f_net = np.zeros(3)
-        fz = np.zeros(2)
-        for i, side in enumerate(FEET):
-            X = self._foot_frames[i].CalcPoseInWorld(ctx)
-            R, p = X.rotation().matrix(), X.translation()
-            ft = self._foot[i].Eval(context)
-            tau_s, f_s = ft[:3], ft[3:]
-            off = self._sole_offset[i]
-            tau_sole = tau_s - cross3(off, f_s)  # moment about the sole centre
-            v[lay[f"{side}_foot_wrench_sole"]] = np.concatenate([tau_sole, f_s])
-            f_w = R @ f_s
-            p_sole = p + R @ off
-            pose = v[lay[f"{side}_sole_pose"]]  # views into the bundle
-            pose[:3] = p_sole
-            pose[3:] = rpy_from_rotation(R)
-            fz[i] = f_s[2]
-            cop = v[lay[f"{side}_cop"]]
-            if f_s[2] > LOADED:
-                cop_local = np.array([-tau_sole[1] / f_s[2], tau_sole[0] / f_s[2], 0.0])
-                cop[:] = (p_sole + R @ cop_local)[:2]
-                n_net += R @ tau_s + cross3(p, f_w)
-                f_net += f_w
-            else:
-                cop[:] = p_sole[:2]
-        v[lay["foot_forces"]] = fz
-        if f_net[2] > LOADED:
-            v[lay["zmp"]] = dynamics.wrench_zmp(n_net, f_net)
-        else:
-            v[lay["zmp"]] = com[:2]
-        hands = np.zeros((2, 9))
+        plant, ctx, nx = self._plant, self._ctx, self._nx
+        u = self._inputs.Eval(context)
+        plant.SetPositionsAndVelocities(ctx, u[:nx])
+        ft = u[nx:].tolist()  # left, right foot, left, right hand (torque, force in the sensor frame)
+        cx, cy, cz = plant.CalcCenterOfMassPositionInWorld(ctx).tolist()
+        vx, vy, vz = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx).tolist()
+        w = self._omega
+        out = [cx, cy, cz, vx, vy, vz, cx + vx / w, cy + vy / w]  # com, com_vel, dcm (6)
+        # feet: the ground's wrench at the sole centre (sole frame), the sole pose, the CoP, the net wrench
+        nx_ = ny_ = nz_ = fx_ = fy_ = fz_ = 0.0
+        wrench_sole, poses, cops, fz = [], [], [], []
         for i in range(2):
-            X = self._hand_frames[i].CalcPoseInWorld(ctx)
-            R, p = X.rotation().matrix(), X.translation()
-            ft = self._hand[i].Eval(context)
-            off = self._grip_offset[i]
-            hands[i, 0:3] = p + R @ off
-            hands[i, 3:6] = R @ (ft[:3] - cross3(off, ft[3:]))  # moment about the gripper point
-            hands[i, 6:9] = R @ ft[3:]
-        v[lay["hand_wrenches"]] = hands.ravel()
-        kappa, gamma = dynamics.zmp_scale_offset_arrays(
-            self._mass, hands[:, 0:3], hands[:, 6:9], hands[:, 3:6], 0.0, check=False
-        )
-        v[lay["gamma"]] = gamma
-        v[lay["kappa"]] = kappa
-        Xb = self.robot.base_body.body_frame().CalcPoseInWorld(ctx)
-        base = v[lay["base_pose"]]
-        base[:3] = Xb.translation()
-        base[3:] = rpy_from_rotation(Xb.rotation().matrix())
+            (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
+                self._foot_frames[i].CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
+            tx, ty, tz, fx, fy, fz_i = ft[6 * i : 6 * i + 6]
+            ox, oy, oz = self._sole_offset[i]
+            # moment about the sole centre: tau - off x f
+            sx, sy, sz = tx - (oy * fz_i - oz * fy), ty - (oz * fx - ox * fz_i), tz - (ox * fy - oy * fx)
+            wrench_sole += (sx, sy, sz, fx, fy, fz_i)
+            qx = px + r00 * ox + r01 * oy + r02 * oz  # the sole centre in world
+            qy = py + r10 * ox + r11 * oy + r12 * oz
+            qz = pz + r20 * ox + r21 * oy + r22 * oz
+            poses += (qx, qy, qz) + angles_of_entries(r00, r10, r20, r21, r22)
+            fz.append(fz_i)
+            if fz_i > LOADED:
+                lx, ly = -sy / fz_i, sx / fz_i  # the CoP in the sole frame
+                cops += (qx + r00 * lx + r01 * ly, qy + r10 * lx + r11 * ly)
+                wx, wy, wz = r00 * fx + r01 * fy + r02 * fz_i, r10 * fx + r11 * fy + r12 * fz_i, r20 * fx + r21 * fy + r22 * fz_i
+                # moment about the world origin: R tau + p x f_w
+                nx_ += r00 * tx + r01 * ty + r02 * tz + py * wz - pz * wy
+                ny_ += r10 * tx + r11 * ty + r12 * tz + pz * wx - px * wz
+                nz_ += r20 * tx + r21 * ty + r22 * tz + px * wy - py * wx
+                fx_, fy_, fz_ = fx_ + wx, fy_ + wy, fz_ + wz
+            else:
+                cops += (qx, qy)
+        zmp = (-ny_ / fz_, nx_ / fz_) if fz_ > LOADED else (cx, cy)  # wrench_zmp on the floor plane
+        # hands: position of the gripper point, moment about it and force, in world
+        hands = []
+        for i in range(2):
+            (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
+                self._hand_frames[i].CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
+            tx, ty, tz, fx, fy, fz_i = ft[12 + 6 * i : 18 + 6 * i]
+            ox, oy, oz = self._grip_offset[i]
+            sx, sy, sz = tx - (oy * fz_i - oz * fy), ty - (oz * fx - ox * fz_i), tz - (ox * fy - oy * fx)
+            hands.append(((px + r00 * ox + r01 * oy + r02 * oz, py + r10 * ox + r11 * oy + r12 * oz,
+                           pz + r20 * ox + r21 * oy + r22 * oz),
+                          (r00 * sx + r01 * sy + r02 * sz, r10 * sx + r11 * sy + r12 * sz,
+                           r20 * sx + r21 * sy + r22 * sz),
+                          (r00 * fx + r01 * fy + r02 * fz_i, r10 * fx + r11 * fy + r12 * fz_i,
+                           r20 * fx + r21 * fy + r22 * fz_i)))
+        kappa, gx, gy = dynamics.zmp_scale_offset_floats(self._mass, hands)  # (3d)-(3f)
+        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
+            self._base_frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
+        # in the order of SIZES
+        out += zmp
+        out += cops
+        out += wrench_sole
+        out += fz
+        for p, n, f in hands:
+            out += p + n + f
+        out += (gx, gy, kappa, px, py, pz) + angles_of_entries(r00, r10, r20, r21, r22)
+        out += poses
+        output.get_mutable_value()[:] = out

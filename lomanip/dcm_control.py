@@ -18,7 +18,6 @@ import math
 import numpy as np
 
 from lomanip.dynamics import GRAVITY, lipm_com_acceleration
-from lomanip.spatial import cross3
 
 
 def low_pass_gain(dt: float, period: float) -> float:
@@ -84,30 +83,29 @@ def zmp_command(
     )
 
 
-def com_acc_command(com_d: np.ndarray, zmp_c: np.ndarray, kappa: float, gamma_d: np.ndarray, omega: float):
-    """Command CoM acceleration, eq. (27a): omega^2 (c^d - kappa z^c + gamma^d) (= (27b))."""
-    return lipm_com_acceleration(com_d, zmp_c, kappa, gamma_d, omega)
+def com_acc_command(com_d, zmp_c, kappa: float, gamma_d, omega: float):
+    """Command CoM acceleration, eq. (27a): omega^2 (c^d - kappa z^c + gamma^d) (= (27b)); floats (one axis) or
+    arrays."""
+    return omega * omega * (com_d - kappa * zmp_c + gamma_d)
 
 
-def net_foot_wrench(
-    mass: float,
-    com: np.ndarray,
-    com_acc: np.ndarray,
-    hand_positions: np.ndarray,
-    hand_moments: np.ndarray,
-    hand_forces: np.ndarray,
-    gravity: float = GRAVITY,
-) -> tuple[np.ndarray, np.ndarray]:
+def net_foot_wrench(mass: float, com, com_acc, hands, gravity: float = GRAVITY) -> tuple[tuple, tuple]:
     """Net foot wrench of eq. (28): the feet must supply m (ddc + g) minus the hand forces, with zero angular momentum
-    rate about ``com``. Returns (moment about the world origin n_O, force f), both world 3-vectors; hand arrays (H, 3).
-    """
-    total = mass * (np.asarray(com_acc, dtype=float) + np.array([0.0, 0.0, gravity]))
-    f = total - hand_forces.sum(axis=0)
-    # sum of moments about c vanishes: (n_O - c x f) + sum((p - c) x f_ex + n_ex) = 0
-    n_o = cross3(com, total) - hand_moments.sum(axis=0)
-    for p, fe in zip(hand_positions, hand_forces):
-        n_o -= cross3(p, fe)
-    return n_o, f
+    rate about ``com``. ``com``, ``com_acc`` 3 floats; ``hands`` a sequence of (position, moment, force) 3-sequences
+    acting on the robot (world). Returns (moment about the world origin n_O, force f), 3 floats each; float
+    arithmetic (one tick's handful of cross products)."""
+    cx, cy, cz = com
+    tx, ty, tz = mass * com_acc[0], mass * com_acc[1], mass * (com_acc[2] + gravity)
+    fx, fy, fz = tx, ty, tz
+    # sum of moments about c vanishes: (n_O - c x f) + sum((p - c) x f_ex + n_ex) = 0, i.e.
+    # n_O = c x total - sum(n_ex + p x f_ex)
+    nx, ny, nz = cy * tz - cz * ty, cz * tx - cx * tz, cx * ty - cy * tx
+    for (px, py, pz), (mx, my, mz), (ex, ey, ez) in hands:
+        fx, fy, fz = fx - ex, fy - ey, fz - ez
+        nx -= mx + py * ez - pz * ey
+        ny -= my + pz * ex - px * ez
+        nz -= mz + px * ey - py * ex
+    return (nx, ny, nz), (fx, fy, fz)
 
 
 def realised_com_acc(

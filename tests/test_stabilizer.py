@@ -9,6 +9,7 @@ from lomanip import dcm_control as dc
 from lomanip.config import StConfig
 from lomanip.diagram import build_reduced_loop
 from lomanip.dynamics import GRAVITY, omega, pack_hand_wrenches, wrench_zmp, zmp_scale_offset_arrays
+from lomanip.systems.bundle import as_block
 from lomanip.systems.stabilizer import DcmStabilizer, NetFootWrench
 
 M, H = 62.4, 0.825
@@ -174,7 +175,7 @@ def test_compensation_off_leaves_steady_error_of_the_uncompensated_loop(compensa
 def net_wrench(zmp_c, com, p, n, f):
     """NetFootWrench alone, fed kappa^a, gamma^a of the hand wrenches as the ForceErrorFilter computes them."""
     kappa, gamma = zmp_scale_offset_arrays(M, p, f, n, 0.0)
-    sys = NetFootWrench(M, W)
+    sys = as_block("net_wrench", NetFootWrench(M, W))
     ctx = sys.CreateDefaultContext()
     sys.GetInputPort("zmp_command").FixValue(ctx, zmp_c)
     sys.GetInputPort("com").FixValue(ctx, com)
@@ -202,7 +203,7 @@ def test_net_wrench_saturates_a_vanishing_measured_kappa():
     from lomanip.dynamics import KAPPA_MIN
 
     com = np.array([0.0, 0.0, H])
-    sys = NetFootWrench(M, W)
+    sys = as_block("net_wrench", NetFootWrench(M, W))
     ctx = sys.CreateDefaultContext()
     z_c = np.array([0.02, 0.0])
     sys.GetInputPort("zmp_command").FixValue(ctx, z_c)
@@ -307,7 +308,7 @@ def test_force_error_filter_step_response_and_clamp():
     from lomanip.systems.stabilizer import ForceErrorFilter
 
     dt, T = 0.002, 1.0
-    sys = ForceErrorFilter(M, dt, T, limit=0.1)
+    sys = as_block("force_error", ForceErrorFilter(M, dt, T, limit=0.1))
     ctx = sys.CreateDefaultContext()
     # 40 N backward per hand at 0.9 m: gamma^a_x = 2 * 0.9 * -40 / (m g), planned gamma^d_x = -0.05
     p = np.array([[0.3, 0.2, 0.9], [0.3, -0.2, 0.9]])
@@ -353,7 +354,7 @@ def test_dcm_feedback_law_for_known_inputs():
     v = {k: np.array(x, float) for k, x in values.items()}
     for on in (True, False):
         st.force_error_compensation = on
-        sys = DcmFeedback(st, 0.002, W)
+        sys = as_block("dcm_feedback", DcmFeedback(st, 0.002, W))
         ctx = sys.CreateDefaultContext()
         ctx.SetDiscreteState([0.004, -0.002])  # integral
         for k, x in values.items():
@@ -391,7 +392,7 @@ def test_dcm_error_integral_leaks_towards_zero():
     from lomanip.systems.stabilizer import DcmFeedback
 
     st = StConfig(k_i=0.5, integral_leak_period=0.5, zmp_lag_rho=RHO)
-    sys = DcmFeedback(st, 0.002, W)
+    sys = as_block("dcm_feedback", DcmFeedback(st, 0.002, W))
     ctx = sys.CreateDefaultContext()
     zeros = {"com_vel_desired": 3, "com_acc_desired": 3, "zmp_desired": 2, "gamma_desired": 2, "com_vel": 3, "zmp": 2,
              "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2, "gamma_error_high_rate": 2,
@@ -414,7 +415,7 @@ def test_force_error_does_not_depend_on_the_world_origin():
 
     out = []
     for x0 in (0.0, 2.0):
-        sys = ForceErrorFilter(M, 0.002, 1.0, limit=1.0)
+        sys = as_block("force_error", ForceErrorFilter(M, 0.002, 1.0, limit=1.0))
         ctx = sys.CreateDefaultContext()
         p = np.array([[x0 + 0.3, 0.2, 1.0], [x0 + 0.3, -0.2, 1.0]])
         planned = np.array([[-10.0, 0, 0], [-10.0, 0, 0]])

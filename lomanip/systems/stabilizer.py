@@ -26,15 +26,14 @@ world origin, force), ``gamma_measured`` 2, ``kappa_measured`` 1, ``gamma_error`
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Demultiplexer, DiscreteDerivative, Multiplexer
 
 from lomanip import dcm_control as dc
 from lomanip.config.controller import StConfig
-from lomanip.dynamics import KAPPA_MIN, unpack_hand_wrenches, zmp_scale_offset_arrays
+from lomanip.dynamics import KAPPA_MIN, zmp_scale_offset_floats
 from lomanip.spatial import clamp
-from lomanip.systems.bundle import BundleTaps, declare_bundle
+from lomanip.systems.bundle import BundleTaps, as_block, declare_bundle, declare_inputs
 from lomanip.systems.filters import DiscreteLowPass
 
 
@@ -48,44 +47,43 @@ class ForceErrorFilter(LeafSystem):
     depend on the world origin (test_force_error_does_not_depend_on_the_world_origin) and is the paper's when
     kappa^a = kappa^d."""
 
+    INPUTS = {"hand_wrenches": 18, "gamma_desired": 2, "kappa_desired": 1, "zmp_desired": 2}
     SIZES = {"gamma_measured": 2, "kappa_measured": 1, "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2,
              "gamma_error_low_unclamped": 2}
 
     def __init__(self, mass: float, dt: float, split_period: float, limit: float):
         super().__init__()
         self._mass, self._dt, self._period, self._limit = mass, dt, split_period, limit
-        self._wrench = self.DeclareVectorInputPort("hand_wrenches", 18)
-        self._gamma_d = self.DeclareVectorInputPort("gamma_desired", 2)
-        self._kappa_d = self.DeclareVectorInputPort("kappa_desired", 1)
-        self._zmp_d = self.DeclareVectorInputPort("zmp_desired", 2)
+        self._a = dc.low_pass_gain(dt, split_period)
+        _, self._inputs = declare_inputs(self, self.INPUTS)
         self._low = self.DeclareDiscreteState(2)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         self._layout, self._bundle = declare_bundle(
             self, self.SIZES, self._calc_bundle, {self.discrete_state_ticket(self._low), self.all_input_ports_ticket()}
         )
 
-    def _signals(self, context):
-        p, n, f = unpack_hand_wrenches(self._wrench.Eval(context))
-        kappa, gamma = zmp_scale_offset_arrays(self._mass, p, f, n, 0.0, check=False)  # (3d)-(3f)
-        kappa_error = kappa - self._kappa_d.Eval(context)[0]
-        err = gamma - self._gamma_d.Eval(context) - kappa_error * self._zmp_d.Eval(context)
-        low = dc.low_pass_step(context.get_discrete_state(self._low).get_value(), err, self._dt, self._period)
-        return kappa, gamma, err, low
-
     def _update(self, context, discrete_state):
         low = self._bundle.Eval(context)[self._layout["gamma_error_low_unclamped"]]
         discrete_state.get_mutable_vector(self._low).get_mutable_value()[:] = low
 
     def _calc_bundle(self, context, output):
-        kappa, gamma, err, low = self._signals(context)
+        u = self._inputs.Eval(context).tolist()
+        hands = ((u[0:3], u[3:6], u[6:9]), (u[9:12], u[12:15], u[15:18]))  # unpack_hand_wrenches
+        kappa, gx, gy = zmp_scale_offset_floats(self._mass, hands)  # (3d)-(3f)
+        gdx, gdy, kd, zdx, zdy = u[18:23]
+        ke = kappa - kd
+        ex, ey = gx - gdx - ke * zdx, gy - gdy - ke * zdy
+        if self._period > 0.0:  # the low-pass of the split (17), exact over the tick
+            lx, ly = context.get_discrete_state(self._low).get_value().tolist()
+            lx, ly = lx + self._a * (ex - lx), ly + self._a * (ey - ly)
+        else:
+            lx, ly = ex, ey
         lim = self._limit
-        v = output.get_mutable_value()
-        v[0:2] = gamma
-        v[2] = kappa
-        v[3:5] = err
-        v[5:7] = clamp(low, -lim, lim)  # gamma_bar_L
-        v[7:9] = clamp(err - low, -lim, lim)  # gamma_bar_H = gamma_bar - gamma_bar_L, eq. (17)
-        v[9:11] = low  # the filter's state (mc_rtc clamps the outputs, not the filter)
+        output.get_mutable_value()[:] = (
+            gx, gy, kappa, ex, ey,
+            min(max(lx, -lim), lim), min(max(ly, -lim), lim),  # gamma_bar_L
+            min(max(ex - lx, -lim), lim), min(max(ey - ly, -lim), lim),  # gamma_bar_H = gamma_bar - gamma_bar_L, (17)
+            lx, ly)  # the filter's state (mc_rtc clamps the outputs, not the filter)
 
 
 class DcmFeedback(LeafSystem):
@@ -125,7 +123,7 @@ class DcmFeedback(LeafSystem):
                              "st.zmp_lag_rho = load_robot_model(name).zmp_lag_rho(dt)")
         self.st = st
         self._dt, self._omega = dt, omega
-        self._in = {name: self.DeclareVectorInputPort(name, n) for name, n in self.INPUTS.items()}
+        self._in, self._inputs = declare_inputs(self, self.INPUTS)
         self._integral = self.DeclareDiscreteState(2)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         self._layout, self._bundle = declare_bundle(
@@ -134,9 +132,6 @@ class DcmFeedback(LeafSystem):
             self._calc_bundle,
             {self.discrete_state_ticket(self._integral), self.all_input_ports_ticket()},
         )
-
-    def _u(self, context, name):
-        return self._in[name].Eval(context)
 
     def _update(self, context, discrete_state):
         st = self.st
@@ -152,63 +147,55 @@ class DcmFeedback(LeafSystem):
 
     def _calc_bundle(self, context, output):
         st, w = self.st, self._omega
-        u = lambda name: self._u(context, name)  # noqa: E731
-        c_d, dc_d, ddc_d = u("com_desired"), u("com_vel_desired"), u("com_acc_desired")
-        kappa = float(u("kappa_desired")[0])
-        gamma_d = u("gamma_desired")
-        if st.force_error_compensation:
-            g_low, g_high, g_high_rate = u("gamma_error_low"), u("gamma_error_high"), u("gamma_error_high_rate")
-        else:  # ablation: gamma_bar_H = gamma_bar_L = 0
-            g_low = g_high = g_high_rate = np.zeros(2)
-        dcm_d = c_d[:2] + dc_d[:2] / w  # (6)
-        dcm_a = u("com")[:2] + u("com_vel")[:2] / w
-        dcm_target = dcm_d - g_low  # (19a)
-        dcm_error = dcm_a - dcm_target  # (19b)
-        # d/dt xi_bar' ~ d/dt xi_bar (dgamma_bar_L ~ 0, as (19)) from (14) with the measured ZMP
-        rate = dc.dcm_error_rate(dcm_a - dcm_d, u("zmp") - u("zmp_desired"), u("gamma_error"), kappa, w)
-        integral = context.get_discrete_state(self._integral).get_value()
+        (cdx, cdy, cdz, dcdx, dcdy, dcdz, _, _, ddcdz, zdx, zdy, kappa, gdx, gdy, cx, cy, _, vx, vy, _, zx, zy,
+         gex, gey, glx, gly, ghx, ghy, grx, gry, ox, oy) = self._inputs.Eval(context).tolist()
+        if not st.force_error_compensation:  # ablation: gamma_bar_H = gamma_bar_L = 0
+            glx = gly = ghx = ghy = grx = gry = 0.0
+        ix, iy = context.get_discrete_state(self._integral).get_value().tolist()
         gains = dc.feedback_gains(st.k_p, st.k_i, st.k_d, kappa, st.scale_gains_by_kappa)  # (25)
-        z_c = dc.zmp_command(
-            u("zmp_desired"), dcm_error, integral, rate, g_high, g_high_rate, kappa, st.zmp_lag_rho, gains
-        )  # (26)
-        z_c = z_c + u("zmp_command_offset")  # an excitation for identification (0 in normal runs)
-        v = output.get_mutable_value()
-        lay = self._layout
-        v[lay["zmp_command"]] = z_c
-        v[lay["dcm_error"]] = dcm_error
-        v[lay["dcm_error_integral"]] = integral
-        v[lay["dcm_target"]] = dcm_target
-        v[lay["com_target"]] = (c_d[0] - g_low[0], c_d[1] - g_low[1], c_d[2])  # (18)
-        v[lay["com_vel_target"]] = dc_d  # (19): dgamma_bar_L ~ 0
-        acc = v[lay["com_acc_command"]]
-        acc[:2] = dc.com_acc_command(c_d[:2], z_c, kappa, gamma_d, w)  # (27)
-        acc[2] = ddc_d[2]
-        v[lay["com_acc_command"]] = acc
+        rho = st.zmp_lag_rho
+        out = [0.0] * 2 + [0.0] * 2 + [ix, iy] + [0.0] * 2
+        com_target, acc = [0.0, 0.0, cdz], [0.0, 0.0, ddcdz]
+        for k, (cd, dcd, zd, gd, c, v, z, ge, gl, gh, gr, o) in enumerate((
+                (cdx, dcdx, zdx, gdx, cx, vx, zx, gex, glx, ghx, grx, ox),
+                (cdy, dcdy, zdy, gdy, cy, vy, zy, gey, gly, ghy, gry, oy))):
+            dcm_d = cd + dcd / w  # (6)
+            dcm_a = c + v / w
+            dcm_target = dcm_d - gl  # (19a)
+            dcm_error = dcm_a - dcm_target  # (19b)
+            # d/dt xi_bar' ~ d/dt xi_bar (dgamma_bar_L ~ 0, as (19)) from (14) with the measured ZMP
+            rate = dc.dcm_error_rate(dcm_a - dcm_d, z - zd, ge, kappa, w)
+            z_c = dc.zmp_command(zd, dcm_error, out[4 + k], rate, gh, gr, kappa, rho, gains)  # (26)
+            z_c += o  # an excitation for identification (0 in normal runs)
+            out[k], out[2 + k], out[6 + k] = z_c, dcm_error, dcm_target
+            com_target[k] = cd - gl  # (18)
+            acc[k] = dc.com_acc_command(cd, z_c, kappa, gd, w)  # (27)
+        # com_vel_target: (19), dgamma_bar_L ~ 0
+        output.get_mutable_value()[:] = out + com_target + [dcdx, dcdy, dcdz] + acc
 
 
 class NetFootWrench(LeafSystem):
     """Net foot wrench (28) whose CoP is the command ZMP z^c: the CoM acceleration (4) at the measured CoM with the
     measured hand wrenches' kappa^a, gamma^a, and (28) with moments about the measured CoM."""
 
+    INPUTS = {"zmp_command": 2, "com": 3, "hand_wrenches": 18, "kappa_measured": 1, "gamma_measured": 2}
+
     def __init__(self, mass: float, omega: float):
         super().__init__()
         self._mass, self._omega = mass, omega
-        self._zmp_c = self.DeclareVectorInputPort("zmp_command", 2)
-        self._com = self.DeclareVectorInputPort("com", 3)
-        self._wrench = self.DeclareVectorInputPort("hand_wrenches", 18)
-        self._kappa = self.DeclareVectorInputPort("kappa_measured", 1)
-        self._gamma = self.DeclareVectorInputPort("gamma_measured", 2)
+        _, self._inputs = declare_inputs(self, self.INPUTS)
         self.DeclareVectorOutputPort("net_wrench", 6, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()})
 
     def _calc(self, context, output):
-        com = self._com.Eval(context)
-        kappa = max(float(self._kappa.Eval(context)[0]), KAPPA_MIN)
-        acc = dc.realised_com_acc(com, self._zmp_c.Eval(context), kappa, self._gamma.Eval(context), self._omega)
-        p, n, f = unpack_hand_wrenches(self._wrench.Eval(context))
-        n_o, force = dc.net_foot_wrench(self._mass, com, acc, p, n, f)  # (28)
-        v = output.get_mutable_value()
-        v[:3] = n_o
-        v[3:] = force
+        u = self._inputs.Eval(context).tolist()
+        zx, zy, cx, cy, cz = u[0:5]
+        kappa, gx, gy = max(u[23], KAPPA_MIN), u[24], u[25]
+        w = self._omega
+        # the CoM acceleration (4) at the measured CoM with the measured wrenches (realised_com_acc)
+        acc = (dc.com_acc_command(cx, zx, kappa, gx, w), dc.com_acc_command(cy, zy, kappa, gy, w), 0.0)
+        hands = ((u[5:8], u[8:11], u[11:14]), (u[14:17], u[17:20], u[20:23]))  # unpack_hand_wrenches
+        n_o, force = dc.net_foot_wrench(self._mass, (cx, cy, cz), acc, hands)  # (28)
+        output.get_mutable_value()[:] = n_o + force
 
 
 class DcmStabilizer(Diagram):
@@ -223,10 +210,11 @@ class DcmStabilizer(Diagram):
         self.st = st
         b = DiagramBuilder()
         hand = b.AddNamedSystem("hand_filter", DiscreteLowPass(18, dt, st.hand_wrench_filter_period))
-        force = b.AddNamedSystem("force_error", ForceErrorFilter(mass, dt, st.gamma_split_period, st.gamma_limit))
+        force = b.AddSystem(as_block("force_error", ForceErrorFilter(mass, dt, st.gamma_split_period,
+                                                                     st.gamma_limit)))
         rate = b.AddNamedSystem("gamma_high_rate", DiscreteDerivative(2, dt))
-        fb = b.AddNamedSystem("dcm_feedback", DcmFeedback(st, dt, omega))
-        net = b.AddNamedSystem("net_wrench", NetFootWrench(mass, omega))
+        fb = b.AddSystem(as_block("dcm_feedback", DcmFeedback(st, dt, omega)))
+        net = b.AddSystem(as_block("net_wrench", NetFootWrench(mass, omega)))
 
         tap = BundleTaps(b)
         b.Connect(hand.get_output_port(0), force.GetInputPort("hand_wrenches"))

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from lomanip.config import FootDampingConfig
+from lomanip.systems.bundle import as_block
 from lomanip.systems.foot_damping import FootDampingControl
 
 DT = 0.002
@@ -12,7 +13,7 @@ RIGHT = np.array([0.0, -0.105, 0.0, 0.0, 0.0, 0.0])
 
 
 def make(cfg=None, contact=(1.0, 1.0)):
-    sys = FootDampingControl(cfg or FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0), DT)
+    sys = as_block("damping", FootDampingControl(cfg or FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0), DT))
     ctx = sys.CreateDefaultContext()
     sys.GetInputPort("left_foot_pose").FixValue(ctx, LEFT)
     sys.GetInputPort("right_foot_pose").FixValue(ctx, RIGHT)

@@ -22,32 +22,33 @@ in the same tick (no discrete stage of delay between the QP and the IK).
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import FootDampingConfig
-from lomanip.dcm_control import decay_factor, low_pass_step
-from lomanip.spatial import clamp, rotation_rpy, rpy_from_rotation
-from lomanip.systems.bundle import declare_bundle
+from lomanip.dcm_control import decay_factor, low_pass_gain
+from lomanip.spatial import angles_of_entries, rpy_entries
+from lomanip.systems.bundle import declare_bundle, declare_inputs
 
 FEET = ("left", "right")
 
 
-def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, desired, measured) -> tuple:
-    """One tick of the damping laws. ``corr`` = [roll_L, pitch_L, roll_R, pitch_R, z_L, z_R]; ``desired``,
-    ``measured`` (2, 6) sole-frame wrenches. Returns (new corrections, their rates (6)): new = corr + dt rate, also
-    where a bound (``max_angle``, ``max_height_offset``) holds a correction, so that the velocity command is the pose
-    command's derivative."""
-    rate = np.zeros(6)
+def damping_step(cfg: FootDampingConfig, dt: float, corr, contact, desired, measured) -> tuple[list, list]:
+    """One tick of the damping laws, in float arithmetic. ``corr`` = [roll_L, pitch_L, roll_R, pitch_R, z_L, z_R];
+    ``desired``, ``measured`` sole-frame wrenches, 12 floats (left then right: torque, force). Returns (new
+    corrections, their rates), 6 floats each: new = corr + dt rate, also where a bound (``max_angle``,
+    ``max_height_offset``) holds a correction, so that the velocity command is the pose command's derivative."""
+    corr = list(corr)
+    rate = [0.0] * 6
+    w_max, leak = cfg.max_angular_velocity, cfg.angle_leak_period
     for i in range(2):
         if contact[i]:
-            err = measured[i, :2] - desired[i, :2]  # tau^a - tau^d about the sole x, y axes
-            w = cfg.cop_admittance * err
-            if cfg.angle_leak_period > 0.0:
-                w -= corr[2 * i : 2 * i + 2] / cfg.angle_leak_period
-            rate[2 * i : 2 * i + 2] = clamp(w, -cfg.max_angular_velocity, cfg.max_angular_velocity)
+            for k in range(2):  # tau^a - tau^d about the sole x, y axes
+                w = cfg.cop_admittance * (measured[6 * i + k] - desired[6 * i + k])
+                if leak > 0.0:
+                    w -= corr[2 * i + k] / leak
+                rate[2 * i + k] = min(max(w, -w_max), w_max)
     if contact[0] and contact[1]:
-        force_err = (desired[0, 5] - desired[1, 5]) - (measured[0, 5] - measured[1, 5])
+        force_err = (desired[5] - desired[11]) - (measured[5] - measured[11])
         rel = -cfg.dfz_admittance * force_err - cfg.dfz_damping * (corr[4] - corr[5])
         mean = -cfg.vdc_frequency * 0.5 * (corr[4] + corr[5])
         rate[4], rate[5] = mean + 0.5 * rel, mean - 0.5 * rel
@@ -55,18 +56,19 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr: np.ndarray, contact, d
         for i in range(2):
             if contact[i]:
                 rate[4 + i] = -cfg.vdc_frequency * corr[4 + i]
-    free = corr + dt * rate
-    new = free.copy()
-    new[:4] = clamp(free[:4], -cfg.max_angle, cfg.max_angle)
-    new[4:] = clamp(free[4:], -cfg.max_height_offset, cfg.max_height_offset)
-    held = new != free
-    if held.any():  # a bound holds these corrections: their rate is the step they really made (0 once at the bound)
-        rate[held] = (new[held] - corr[held]) / dt
+    new = [0.0] * 6
+    for k in range(6):
+        bound = cfg.max_angle if k < 4 else cfg.max_height_offset
+        free = corr[k] + dt * rate[k]
+        new[k] = min(max(free, -bound), bound)
+        if new[k] != free:  # a bound holds this correction: its rate is the step it really made (0 at the bound)
+            rate[k] = (new[k] - corr[k]) / dt
+    fade = decay_factor(dt, cfg.release_period)  # exact: the same fade at every period
     for i in range(2):
         if not contact[i]:  # a swing foot is not damped; what stance left on it fades out (no jump at lift-off)
-            sl = [2 * i, 2 * i + 1, 4 + i]
-            new[sl] = decay_factor(dt, cfg.release_period) * corr[sl]  # exact: the same fade at every period
-            rate[sl] = (new[sl] - corr[sl]) / dt if cfg.release_period > 0.0 else 0.0
+            for k in (2 * i, 2 * i + 1, 4 + i):
+                new[k] = fade * corr[k]
+                rate[k] = (new[k] - corr[k]) / dt if cfg.release_period > 0.0 else 0.0
     return new, rate
 
 
@@ -74,20 +76,19 @@ class FootDampingControl(LeafSystem):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ()
     LOGGED_FULL = ("corrections",)
+    INPUTS = {"left_foot_pose": 6, "right_foot_pose": 6, "left_foot_velocity": 6, "right_foot_velocity": 6,
+              "contact_phase": 2, "left_foot_wrench_desired": 6, "right_foot_wrench_desired": 6,
+              "left_foot_wrench_measured": 6, "right_foot_wrench_measured": 6}
 
     def __init__(self, cfg: FootDampingConfig, dt: float):
         super().__init__()
         cfg.validate("damping")
         self.cfg, self._dt = cfg, dt
-        self._pose = [self.DeclareVectorInputPort(f"{f}_foot_pose", 6) for f in FEET]
-        self._vel = [self.DeclareVectorInputPort(f"{f}_foot_velocity", 6) for f in FEET]
-        self._contact = self.DeclareVectorInputPort("contact_phase", 2)
-        self._desired = [self.DeclareVectorInputPort(f"{f}_foot_wrench_desired", 6) for f in FEET]
-        self._measured = [self.DeclareVectorInputPort(f"{f}_foot_wrench_measured", 6) for f in FEET]
+        self._a = low_pass_gain(dt, cfg.wrench_filter_period)
+        _, self._inputs = declare_inputs(self, self.INPUTS)
         self._corr = self.DeclareDiscreteState(6)
         self._filt = self.DeclareDiscreteState(12)
         self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
-        self._measured_buf, self._desired_buf = np.zeros((2, 6)), np.zeros((2, 6))
         sizes = {f"{f}_foot_pose_command": 6 for f in FEET}
         sizes |= {f"{f}_foot_velocity_command": 6 for f in FEET}
         sizes["corrections"] = 6
@@ -103,31 +104,33 @@ class FootDampingControl(LeafSystem):
         discrete_state.get_mutable_vector(self._filt).get_mutable_value()[:] = out[self._layout["filtered_wrenches"]]
 
     def _calc_bundle(self, context, output):
-        cfg = self.cfg
-        contact = self._contact.Eval(context) > 0.5
-        filt = context.get_discrete_state(self._filt).get_value().reshape(2, 6)
-        measured, desired = self._measured_buf, self._desired_buf
+        u = self._inputs.Eval(context).tolist()
+        contact = (u[24] > 0.5, u[25] > 0.5)
+        desired, measured = u[26:38], u[38:50]
+        if self.cfg.wrench_filter_period > 0.0:  # the measured wrenches' low-pass, exact over the tick
+            a = self._a
+            filt = [y + a * (x - y) for y, x in zip(context.get_discrete_state(self._filt).get_value().tolist(),
+                                                    measured)]
+        else:
+            filt = measured
+        corr, rate = damping_step(self.cfg, self._dt, context.get_discrete_state(self._corr).get_value().tolist(),
+                                  contact, desired, filt)
+        poses, vels = [], []
         for i in range(2):
-            measured[i] = self._measured[i].Eval(context)
-            desired[i] = self._desired[i].Eval(context)
-        filt = low_pass_step(filt, measured, self._dt, cfg.wrench_filter_period)
-        corr, rate = damping_step(cfg, self._dt, context.get_discrete_state(self._corr).get_value(), contact,
-                                  desired, filt)
-        out = output.get_mutable_value()
-        lay = self._layout
-        for i, f in enumerate(FEET):
-            ref = self._pose[i].Eval(context)
-            R_ref = rotation_rpy(ref[3:])
-            pose = out[lay[f"{f}_foot_pose_command"]]  # a view into the bundle
-            pose[:3] = ref[:3]
-            pose[2] += corr[4 + i]
-            if corr[2 * i] == 0.0 and corr[2 * i + 1] == 0.0:
-                pose[3:] = ref[3:]
-            else:  # tilt about the sole's own x, y axes
-                pose[3:] = rpy_from_rotation(R_ref @ rotation_rpy((corr[2 * i], corr[2 * i + 1], 0.0)))
-            vel = out[lay[f"{f}_foot_velocity_command"]]  # views into the bundle
-            vel[:] = self._vel[i].Eval(context)
-            vel[2] += rate[4 + i]
-            vel[3:] += R_ref @ np.array([rate[2 * i], rate[2 * i + 1], 0.0])
-        out[lay["corrections"]] = corr
-        out[lay["filtered_wrenches"]] = filt.ravel()
+            ref, vel = u[6 * i : 6 * i + 6], u[12 + 6 * i : 18 + 6 * i]
+            (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rpy_entries(ref[3:])
+            roll, pitch = corr[2 * i], corr[2 * i + 1]
+            if roll == 0.0 and pitch == 0.0:
+                rpy = ref[3:]
+            else:  # tilt about the sole's own x, y axes: the angles of R_ref T, T = Ry(pitch) Rx(roll)
+                (t00, t01, t02), (t10, t11, t12), (t20, t21, t22) = rpy_entries((roll, pitch, 0.0))
+                rpy = angles_of_entries(r00 * t00 + r01 * t10 + r02 * t20, r10 * t00 + r11 * t10 + r12 * t20,
+                                        r20 * t00 + r21 * t10 + r22 * t20, r20 * t01 + r21 * t11 + r22 * t21,
+                                        r20 * t02 + r21 * t12 + r22 * t22)
+            poses += ref[:3]
+            poses[-1] += corr[4 + i]
+            poses += rpy
+            wr, wp = rate[2 * i], rate[2 * i + 1]  # the tilt rate, in world: R_ref (wr, wp, 0)
+            vels += (vel[0], vel[1], vel[2] + rate[4 + i], vel[3] + r00 * wr + r01 * wp, vel[4] + r10 * wr + r11 * wp,
+                     vel[5] + r20 * wr + r21 * wp)
+        output.get_mutable_value()[:] = poses + vels + corr + filt

@@ -4,6 +4,7 @@ the object's observer; logging."""
 
 from __future__ import annotations
 
+import gc
 import math
 import time as _time
 from dataclasses import dataclass
@@ -112,13 +113,21 @@ class ClosedLoop:
         bar.start()
         t0 = _time.perf_counter()
         end = duration + 0.5 * cfg.pg.dt
-        for at, event in sorted(self.world.events, key=lambda e: e[0]):
-            if at >= end or fall["fell"] or fall["interrupted"]:
-                break
-            sim.AdvanceTo(at)
-            event(root)
-        if not (fall["fell"] or fall["interrupted"]):
-            sim.AdvanceTo(end)
+        # the controller's per-tick objects are acyclic: the cyclic garbage collector's passes (about 1 % of a run)
+        # are put off until the run ends
+        gc_was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            for at, event in sorted(self.world.events, key=lambda e: e[0]):
+                if at >= end or fall["fell"] or fall["interrupted"]:
+                    break
+                sim.AdvanceTo(at)
+                event(root)
+            if not (fall["fell"] or fall["interrupted"]):
+                sim.AdvanceTo(end)
+        finally:
+            if gc_was_enabled:
+                gc.enable()
         wall = _time.perf_counter() - t0
         t_end = min(root.get_time(), duration)
         outcome = (f"fell at {fall['fall_time']:.2f} s ({fall['fall_reason']})" if fall["fell"] else

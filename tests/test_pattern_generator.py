@@ -10,6 +10,7 @@ from lomanip.config import load_scenario
 from lomanip.diagram import simulate_planner
 from lomanip.dynamics import omega
 from lomanip.preview import preview_gains
+from lomanip.systems.bundle import as_block
 from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
 
 HAND = """
@@ -131,7 +132,7 @@ def test_pg_system_single_tick_matches_preview_law():
     """One discrete update of the LeafSystem is the preview law (12) on kappa z_ref - gamma."""
     gains = preview_gains(0.01, W, 1.0)
     n_h = gains.horizon_steps
-    pg = PreviewControlPG(gains, 0.825, [0.01, -0.02])
+    pg = as_block("pg", PreviewControlPG(gains, 0.825, [0.01, -0.02]))
     ctx = pg.CreateDefaultContext()
     rng = np.random.default_rng(0)
     z = rng.uniform(-0.1, 0.1, (n_h + 1, 2))

@@ -20,9 +20,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from lomanip.dynamics import ext_zmp, zmp_from_ext_zmp
+from lomanip.dynamics import ext_zmp
 from lomanip.preview import PreviewGains
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.bundle import declare_bundle, declare_inputs
 
 KAPPA_MODES = ("model", "one")
 HAND_WRENCH_MODES = ("use", "ignore")
@@ -78,9 +78,12 @@ class PreviewControlPG(LeafSystem):
         self._C = gains.C[0]
         self._omega = gains.omega
 
-        self._zmp_in = self.DeclareVectorInputPort("zmp_ref_horizon", 2 * (n_h + 1))
-        self._kappa_in = self.DeclareVectorInputPort("kappa_horizon", n_h + 1)
-        self._gamma_in = self.DeclareVectorInputPort("gamma_horizon", 2 * (n_h + 1))
+        self._inputs_layout, self._inputs = declare_inputs(
+            self, {"zmp_ref_horizon": 2 * (n_h + 1), "kappa_horizon": n_h + 1, "gamma_horizon": 2 * (n_h + 1)})
+        self._A_rows = tuple(tuple(float(a) for a in row) for row in self._A)
+        self._B_rows = tuple(float(b) for b in self._B)
+        self._K_fb_rows = tuple(float(k) for k in self._K_fb)
+        self._C_row = tuple(float(c) for c in self._C)
         x0 = np.zeros(6)
         x0[0], x0[3] = np.asarray(initial_com_xy, dtype=float)[:2]
         self._xd = self.DeclareDiscreteState(BasicVector(x0))
@@ -91,36 +94,41 @@ class PreviewControlPG(LeafSystem):
         )
 
     # --------------------------------------------------------------------------------------------- helpers
-    def _x(self, context) -> np.ndarray:
-        """State as (3, 2): rows c, dc, ddc; columns x, y."""
-        return context.get_discrete_state(self._xd).get_value().reshape(2, 3).T
-
-    def _planned(self, context, rows: slice):
-        kappa = self._kappa_in.Eval(context)[rows]
-        gamma = self._gamma_in.Eval(context).reshape(-1, 2)[rows]
-        return planned_scale_offset(kappa, gamma, self.kappa_mode, self.hand_wrenches)
+    def _horizons(self, context, rows: slice):
+        """(z_ref, kappa, gamma) of the horizon's ``rows`` (views of one input evaluation), under the ablations."""
+        h = self._inputs.Eval(context)
+        lay = self._inputs_layout
+        zmp = h[lay["zmp_ref_horizon"]].reshape(-1, 2)[rows]
+        kappa, gamma = planned_scale_offset(h[lay["kappa_horizon"]][rows],
+                                            h[lay["gamma_horizon"]].reshape(-1, 2)[rows], self.kappa_mode,
+                                            self.hand_wrenches)
+        return zmp, kappa, gamma
 
     def _update(self, context, discrete_state):
-        x = self._x(context)
-        zmp = self._zmp_in.Eval(context).reshape(-1, 2)[1:]
-        kappa, gamma = self._planned(context, slice(1, None))
+        zmp, kappa, gamma = self._horizons(context, slice(1, None))
         ref = ext_zmp(zmp, kappa, gamma)  # z_hat_ref[k+1..k+N_h], eq. (9)
-        u = self._K_ff @ ref - self._K_fb @ x  # eq. (12)
-        x_next = self._A @ x + np.outer(self._B, u)  # eq. (10a)
-        discrete_state.get_mutable_vector(self._xd).get_mutable_value()[:] = x_next.T.ravel()
+        ff = (self._K_ff @ ref).tolist()
+        x = context.get_discrete_state(self._xd).get_value().tolist()  # per axis: c, dc, ddc
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._A_rows
+        B0, B1, B2 = self._B_rows
+        k0, k1, k2 = self._K_fb_rows
+        out = []
+        for axis in range(2):
+            p, v, a = x[3 * axis : 3 * axis + 3]
+            u = ff[axis] - (k0 * p + k1 * v + k2 * a)  # eq. (12)
+            out += (a0 * p + a1 * v + a2 * a + B0 * u, b0 * p + b1 * v + b2 * a + B1 * u,
+                    c0 * p + c1 * v + c2 * a + B2 * u)  # eq. (10a)
+        discrete_state.get_mutable_vector(self._xd).get_mutable_value()[:] = out
 
     # --------------------------------------------------------------------------------------------- outputs
     def _calc_bundle(self, context, output):
-        x = self._x(context)
-        lay = self._layout
-        v = output.get_mutable_value()
-        kappa, gamma = self._planned(context, slice(0, 1))
-        ext = self._C @ x  # eq. (10b)
-        v[lay["com"]] = (x[0, 0], x[0, 1], self.com_height)
-        v[lay["com_vel"]] = (x[1, 0], x[1, 1], 0.0)
-        v[lay["com_acc"]] = (x[2, 0], x[2, 1], 0.0)
-        v[lay["dcm"]] = x[0] + x[1] / self._omega  # eq. (6)
-        v[lay["ext_zmp"]] = ext
-        v[lay["zmp"]] = zmp_from_ext_zmp(ext, kappa[0], gamma[0])
-        v[lay["kappa"]] = kappa
-        v[lay["gamma"]] = gamma[0]
+        cx, dcx, ddcx, cy, dcy, ddcy = context.get_discrete_state(self._xd).get_value().tolist()
+        _, kappa, gamma = self._horizons(context, slice(0, 1))
+        kappa, (gx, gy) = float(kappa[0]), gamma[0].tolist()
+        C0, C1, C2 = self._C_row
+        ex, ey = C0 * cx + C1 * dcx + C2 * ddcx, C0 * cy + C1 * dcy + C2 * ddcy  # eq. (10b)
+        w = self._omega
+        # in the order of SIZES: com, com_vel, com_acc, dcm (6), ext_zmp, zmp z = (z_hat + gamma) / kappa (9), kappa,
+        # gamma
+        output.get_mutable_value()[:] = (cx, cy, self.com_height, dcx, dcy, 0.0, ddcx, ddcy, 0.0, cx + dcx / w,
+                                         cy + dcy / w, ex, ey, (ex + gx) / kappa, (ey + gy) / kappa, kappa, gx, gy)

@@ -295,12 +295,10 @@ class WholeBodyIK:
         (world axes, moment about the frame origin, then force); the Jacobians are the solve's (an inactive hand's
         rows are zero), i.e. of the configuration before this tick's step (2 ms of joint motion earlier than the
         desired state sent with it)."""
-        J = self._J
         # gravity: tau_g = sum_i J_i^T m_i g = M J_com^T g, J_com being the solve's rows 0..2 (exact, and free here:
-        # no separate CalcGravityGeneralizedForces evaluation per tick)
-        gen = J[0:3].T @ self._weight
-        gen += J[3:15].T @ np.ravel(foot_wrenches) + J[15:27].T @ np.ravel(hand_wrenches)
-        return -gen
+        # no separate CalcGravityGeneralizedForces evaluation per tick); one product with rows 0..26 of J
+        loads = np.concatenate((self._weight, np.ravel(foot_wrenches), np.ravel(hand_wrenches)))
+        return -(self._J[:27].T @ loads)
 
     def step(self, q: np.ndarray, t: IkTargets) -> tuple[np.ndarray, np.ndarray]:
         v = self.solve(q, t)

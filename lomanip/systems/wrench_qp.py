@@ -15,12 +15,11 @@ feasible wrenches were returned).
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import WrenchQpConfig
 from lomanip.config.models import RobotConfig
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.bundle import declare_bundle, declare_inputs
 from lomanip.wrench_distribution import WrenchDistributor
 
 FEET = ("left", "right")
@@ -46,17 +45,13 @@ class WrenchDistributionQP(LeafSystem):
         robot = robot or RobotConfig()
         self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width,
                                              ankle_offsets=ankle_offsets)
-        self._net = self.DeclareVectorInputPort("net_wrench", 6)
-        self._poses = [self.DeclareVectorInputPort(f"{f}_foot_pose", 6) for f in FEET]
-        self._contact = self.DeclareVectorInputPort("contact_phase", 2)
+        _, self._inputs = declare_inputs(self, {"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6,
+                                                "contact_phase": 2})
         self._offsets, _ = declare_bundle(self, _SIZES, self._calc_bundle, {self.all_input_ports_ticket()})
-        self._poses_buf = np.zeros((2, 6))
 
     def _calc_bundle(self, context, output):
-        self._poses_buf[0] = self._poses[0].Eval(context)
-        self._poses_buf[1] = self._poses[1].Eval(context)
-        contact = self._contact.Eval(context) > 0.5
-        sol = self.distributor.solve(self._net.Eval(context), self._poses_buf, contact)
+        u = self._inputs.Eval(context)
+        sol = self.distributor.solve(u[0:6], u[6:18].reshape(2, 6), (u[18] > 0.5, u[19] > 0.5))
         v = output.get_mutable_value()
         o = self._offsets
         v[o["left_foot_wrench"]] = sol.world[0]

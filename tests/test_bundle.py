@@ -5,7 +5,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from lomanip.systems.bundle import BundleTaps, declare_bundle
+from lomanip.systems.bundle import BundleTaps, as_block, declare_bundle, declare_inputs
 from lomanip.systems.logger import TickLogger
 
 
@@ -44,16 +44,44 @@ def test_taps_give_the_named_ports_values_through_one_demultiplexer_per_bundle()
     diagram = b.Build()
     ctx = diagram.CreateDefaultContext()
     ctx.SetTime(0.5)
-    sub = sys.GetMyContextFromRoot(ctx)
+    expected = {"a": [0.5], "b": [1.0], "c": [1.5, 2.0], "d": [2.5], "plain": [-0.5]}
     for i, name in enumerate(("a", "b", "c", "d", "plain")):
-        tapped = diagram.get_output_port(i).Eval(ctx)
-        np.testing.assert_array_equal(tapped, sys.GetOutputPort(name).Eval(sub))
-    np.testing.assert_array_equal(diagram.get_output_port(2).Eval(ctx), [1.5, 2.0])
+        np.testing.assert_array_equal(diagram.get_output_port(i).Eval(ctx), expected[name])
     sys.calls = 0
     ctx.SetTime(0.7)
     for i in range(2):
         diagram.get_output_port(i).Eval(ctx)
     assert sys.calls == 1  # both slices of a bundle: one computation
+
+
+class Summer(LeafSystem):
+    """y = [x0 + 10 y0, sum of z] from the multiplexed inputs x (1), y (1), z (3), in one bundle."""
+
+    def __init__(self):
+        super().__init__()
+        self.evals = 0
+        _, self._u = declare_inputs(self, {"x": 1, "y": 1, "z": 3})
+        declare_bundle(self, {"first": 1, "total": 1}, self._calc, {self.all_input_ports_ticket()})
+
+    def _calc(self, context, output):
+        self.evals += 1
+        x, y, *z = self._u.Eval(context)
+        output.SetFromVector([x + 10.0 * y, sum(z)])
+
+
+def test_as_block_gives_named_inputs_through_one_multiplexer_and_named_outputs():
+    leaf = Summer()
+    block = as_block("summer", leaf)
+    assert [block.get_input_port(i).get_name() for i in range(block.num_input_ports())] == ["x", "y", "z"]
+    assert leaf.num_input_ports() == 1  # one vector the C++ Multiplexer fills
+    ctx = block.CreateDefaultContext()
+    block.GetInputPort("x").FixValue(ctx, [1.0])
+    block.GetInputPort("y").FixValue(ctx, [2.0])
+    block.GetInputPort("z").FixValue(ctx, [3.0, 4.0, 5.0])
+    np.testing.assert_array_equal(block.GetOutputPort("first").Eval(ctx), [21.0])
+    np.testing.assert_array_equal(block.GetOutputPort("total").Eval(ctx), [12.0])
+    assert leaf.evals == 1  # both outputs of the bundle: one Python callback
+    assert as_block("plain", TickLogger({"s": 1}, 0.1)).get_name() == "plain"  # nothing to wrap: itself
 
 
 def test_tick_logger_splits_the_multiplexed_row_into_its_channels():

@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 
 from lomanip.config import ConfigError, HandImpedanceConfig
 from lomanip.spatial import orientation_error, rotation_rpy
+from lomanip.systems.bundle import as_block
 from lomanip.systems.hand_impedance import HandImpedanceControl
 
 DT = 0.002
@@ -18,7 +19,7 @@ DT = 0.002
 def hand_system(cfg=None, yaw=0.0, measured_force=(0.0, 0.0, 0.0), measured_moment=(0.0, 0.0, 0.0), planned=None,
                 active=(1.0, 1.0)):
     """The block alone with fixed inputs: both hands at yaw ``yaw``, the left hand measuring the given wrench."""
-    sys = HandImpedanceControl(cfg or HandImpedanceConfig(), DT)
+    sys = as_block("impedance", HandImpedanceControl(cfg or HandImpedanceConfig(), DT))
     ctx = sys.CreateDefaultContext()
     poses = {"left": [0.3, 0.2, 1.0, 0.0, 0.0, yaw], "right": [0.3, -0.2, 1.0, 0.0, 0.0, yaw]}
     for h in ("left", "right"):

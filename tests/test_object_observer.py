@@ -5,6 +5,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import SpatialInertia
 
+from lomanip.systems.bundle import as_block
 from lomanip.systems.object_observer import ObjectObserver
 
 
@@ -18,7 +19,7 @@ def test_pose_and_velocity_of_a_free_body_match_the_plant():
     from pydrake.multibody.math import SpatialVelocity
 
     plant.SetFreeBodySpatialVelocity(ctx, body, SpatialVelocity([0.4, 0.5, 0.6], [0.1, 0.2, 0.3]))
-    obs = ObjectObserver()
+    obs = as_block("object", ObjectObserver())
     octx = obs.CreateDefaultContext()
     obs.get_input_port().FixValue(octx, plant.GetPositionsAndVelocities(ctx))
     np.testing.assert_allclose(obs.GetOutputPort("pose").Eval(octx), [1.0, -2.0, 0.3, *rpy], atol=1e-12)

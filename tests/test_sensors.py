@@ -31,16 +31,14 @@ def test_foot_sensors_weigh_the_robot_and_locate_the_zmp():
     sim.Initialize()
     root = sim.get_mutable_context()
     plant_ctx = loop.plant.GetMyContextFromRoot(root)
-    est = loop.systems["est"]
-    est_ctx = est.GetMyContextFromRoot(root)
     mass = loop.robot.mass
     for t in (1.0, 1.5, 2.0, 2.5):
         sim.AdvanceTo(t)
-        forces = est.GetOutputPort("foot_forces").Eval(est_ctx)
+        forces = loop.signal(root, "est", "foot_forces")
         assert forces.sum() == pytest.approx(mass * GRAVITY, rel=0.01)
         fz, cop = contact_results_cop(loop.plant, plant_ctx)
         assert fz == pytest.approx(forces.sum(), rel=1e-6)
-        assert np.linalg.norm(est.GetOutputPort("zmp").Eval(est_ctx) - cop) < 0.002
+        assert np.linalg.norm(loop.signal(root, "est", "zmp") - cop) < 0.002
 
 
 def test_wrist_sensor_reads_the_load_on_the_hand():
@@ -57,15 +55,14 @@ sim:
     sim.Initialize()
     sim.AdvanceTo(1.0)
     root = sim.get_mutable_context()
-    est = loop.systems["est"]
-    hands = est.GetOutputPort("hand_wrenches").Eval(est.GetMyContextFromRoot(root)).reshape(2, 9)
+    hands = loop.signal(root, "est", "hand_wrenches").reshape(2, 9)
     # right hand: the world force as applied (the sampled reaction forces are one plant step older than the pose
     # used to rotate them into world: 1e-5 of relative error)
     np.testing.assert_allclose(hands[1, 6:9], f, rtol=1e-4)
     np.testing.assert_allclose(hands[1, 3:6], np.zeros(3), atol=1e-4)  # applied at the gripper point: no moment
     np.testing.assert_allclose(hands[0, 3:], np.zeros(6), atol=1e-9)  # nothing on the left hand
     # the sensor reading itself is in the sensor frame: its norm is the applied force's
-    ft = loop.systems["ft"].GetOutputPort("right_hand").Eval(loop.systems["ft"].GetMyContextFromRoot(root))
+    ft = loop.signal(root, "ft", "right_hand")
     assert np.linalg.norm(ft[3:]) == pytest.approx(np.linalg.norm(f), rel=1e-9)
 
 
@@ -80,6 +77,7 @@ def test_sensor_convention_on_a_welded_link_reads_the_wrench_applied_beyond_it()
 
     from lomanip.profiles import Level, WrenchProfile
     from lomanip.systems.loads import WrenchLoads
+    from lomanip.systems.bundle import as_block
     from lomanip.systems.sensors import ForceTorqueSensor
 
     b = DiagramBuilder()
@@ -95,7 +93,7 @@ def test_sensor_convention_on_a_welded_link_reads_the_wrench_applied_beyond_it()
     F, n = np.array([3.0, -20.0, 7.0]), np.array([0.5, 1.0, -2.0])  # world frame
     loads = b.AddSystem(WrenchLoads([(link, p_LQ, WrenchProfile(levels=(Level(0.0, 0.0, F, n),)))], 1e-3, 1.0))
     b.Connect(loads.get_output_port(), plant.get_applied_spatial_force_input_port())
-    sensor = b.AddSystem(ForceTorqueSensor(plant, {"s": joint}))
+    sensor = b.AddSystem(as_block("sensor", ForceTorqueSensor(plant, {"s": joint})))
     b.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
     diagram = b.Build()
     sim = Simulator(diagram)

@@ -52,6 +52,13 @@ class ClosedLoop:
     setup: ScenarioSetup
     systems: dict  # block name -> its system
     logger: TickLogger
+    faces: dict  # block name -> its named ports (the system, or its ``as_block`` Diagram)
+
+    def signal(self, root_context, block: str, name: str):
+        """The value of block ``block``'s signal ``name`` (a named port of its face) in the simulation whose root
+        context is ``root_context``."""
+        face = self.faces[block]
+        return face.GetOutputPort(name).Eval(face.GetMyContextFromRoot(root_context))
 
     @property
     def plant(self):
@@ -155,7 +162,7 @@ def build_closed_loop(cfg: ScenarioConfig, zmp_offset=None) -> ClosedLoop:
         blocks.add("object", ObjectObserver(world.plant.num_positions(instance), world.plant.num_velocities(instance)))
         builder.Connect(world.plant.get_state_output_port(world.object.instance), blocks.inp("object", "state"))
     logger = add_logging(blocks, setup.cfg.pg.dt, full=setup.cfg.sim.log == "full")
-    return ClosedLoop(setup.cfg, builder.Build(), world, setup, blocks.systems, logger)
+    return ClosedLoop(setup.cfg, builder.Build(), world, setup, blocks.systems, logger, blocks.owners)
 
 
 def add_stabilization(blocks: Blocks, setup: ScenarioSetup, world: World, zmp_offset=None) -> None:

@@ -1,4 +1,4 @@
-"""Command line: ``lomanip list|plan|run|plot|compare|diagram ...``.
+"""Command line: ``lomanip list|plan|run|plot|compare|diagram|sweep|sweep-plot ...``.
 
 Exit codes: 0 ran (and the robot stood); 3 ran and the robot fell (log, metrics and figures written); 2 bad input
 (one line ``lomanip: error: ...`` on stderr, nothing written); 1 internal error (a bug: the traceback is saved to a
@@ -173,6 +173,65 @@ def cmd_diagram(args) -> int:
     return EXIT_OK
 
 
+def _sweep_modules():
+    try:
+        import dask  # noqa: F401
+        import distributed  # noqa: F401
+        import pandas  # noqa: F401
+        import pyarrow  # noqa: F401
+    except ImportError as e:
+        raise ConfigError(f"lomanip sweep needs dask, distributed, pandas and pyarrow ({e.name} is missing): "
+                          "pip install 'lomanip[sweep]'") from e
+
+
+def resolve_sweep_spec(name_or_path: str) -> Path:
+    """A study's spec: a YAML path, or a name in diagrams/sweeps/."""
+    from lomanip.config.paths import DIAGRAMS_DIR
+
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") and p.is_file():
+        return p
+    candidate = DIAGRAMS_DIR / "sweeps" / f"{name_or_path}.yaml"
+    if "/" not in name_or_path and candidate.is_file():
+        return candidate
+    names = sorted(f.stem for f in (DIAGRAMS_DIR / "sweeps").glob("*.yaml"))
+    raise ConfigError(f"unknown study {name_or_path!r}: not a YAML file, and not one of diagrams/sweeps/ {names}")
+
+
+def cmd_sweep(args) -> int:
+    """Run a study (grid or random samples over config fields, several variants) on Dask into a Parquet table."""
+    _sweep_modules()
+    from lomanip.sweep.engine import run_sweep
+
+    spec = resolve_sweep_spec(args.spec)
+    out = Path(args.out or f"runs/sweeps/{spec.stem}")
+    result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, keep_logs=args.keep_logs)
+    n = len(result.table)
+    if result.interrupted:
+        print(f"interrupted: {n} finished runs are in {result.path}; run the same command again to finish",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"{n} runs ({result.ran} run now, {result.skipped} already there) in {result.path}")
+    if n:
+        from lomanip.sweep.plots import plot_sweep, summary_lines
+
+        print(plot_sweep(out))
+        for line in summary_lines(result.table):
+            print(f"  {line}")
+    return EXIT_OK
+
+
+def cmd_sweep_plot(args) -> int:
+    _sweep_modules()
+    from lomanip.sweep.plots import plot_sweep, summary_lines
+    from lomanip.sweep.table import read_table
+
+    print(plot_sweep(args.dir, x=args.x or "", y=args.y or "", metric=args.metric or "", path=args.out))
+    for line in summary_lines(read_table(args.dir)):
+        print(f"  {line}")
+    return EXIT_OK
+
+
 def cmd_list(args) -> int:
     from lomanip.config.paths import DIAGRAMS_DIR
     from lomanip.config.scenario import load_scenario
@@ -225,6 +284,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output directory (default runs/diagrams)")
     p.add_argument("--depth", type=int, default=1, help="subsystem nesting depth to draw (default 1)")
     p.set_defaults(func=cmd_diagram)
+
+    p = sub.add_parser("sweep", help="run a study (many runs over config fields, several variants) on Dask")
+    p.add_argument("spec", help="a study spec: a YAML path, or a name in diagrams/sweeps/")
+    p.add_argument("--out", help="the study's folder (default runs/sweeps/NAME); a rerun skips its finished runs")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, help="worker processes of the embedded Dask cluster (default: one "
+                                                   "per core, one thread each)")
+    where.add_argument("--scheduler", help="a running Dask scheduler's address (tcp://HOST:8786), or 'synchronous' "
+                                           "(this process, one run at a time)")
+    p.add_argument("--keep-logs", action="store_true", help="also write each run's log, config and metrics "
+                                                             "(under OUT/runs/)")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("sweep-plot", help="draw a study's maps and summary from its table")
+    p.add_argument("dir", help="a study's folder (with results.parquet)")
+    p.add_argument("--x", help="parameter on the x axis (default: the spec's plot.x)")
+    p.add_argument("--y", help="parameter on the y axis (default: the spec's plot.y)")
+    p.add_argument("--metric", help="metric the colours show (default: the spec's plot.metric)")
+    p.add_argument("--out", help="the figure's path (default DIR/sweep.png)")
+    p.set_defaults(func=cmd_sweep_plot)
 
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
     p.set_defaults(func=cmd_list)

@@ -138,6 +138,11 @@ def sections(factory=list, max_items: int = 1000):
     return field(default_factory=factory, metadata={"max_items": max_items})
 
 
+def numbers(lo: float, hi: float, unit: str = "", max_items: int = 1000):
+    """A list of up to ``max_items`` finite numbers, each in [lo, hi] (any length: a grid's values)."""
+    return field(default_factory=list, metadata={"max_items": max_items, "item": {"range": Range(lo, hi, unit=unit)}})
+
+
 def mapping(item, max_items: int = 1000):
     """A dict from names to values, each value as the field ``item`` (made with ``num`` or ``vector``) says."""
     return field(default_factory=dict, metadata={"max_items": max_items, "item": dict(item.metadata)})

@@ -1,0 +1,166 @@
+"""A study's figures and summary, from its table alone (``results.parquet``, and ``spec.yaml`` for the defaults).
+
+Per variant, side by side: the map over two parameters of a chosen metric (the runs that stood), the runs that fell
+(crosses) or raised (question marks), and the envelope's boundary (the 0.5 level of stood = 1 / fell = 0); over one
+parameter, the metric against it. The summary gives, per variant, the success rate and, per parameter, the largest
+value up to which every run stood.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from lomanip.config.schema import ConfigError
+from lomanip.sweep.table import RUN_COLUMNS, read_table
+
+FIGURE = "sweep.png"
+SUMMARY = "summary.txt"
+
+
+def _spec(out: Path):
+    from lomanip.sweep.runs import load_spec
+
+    path = out / "spec.yaml"
+    return load_spec(path) if path.is_file() else None
+
+
+def parameters_of(frame) -> list[str]:
+    """The parameter columns: between ``variant`` and ``seed``."""
+    cols = list(frame.columns)
+    return cols[cols.index("variant") + 1 : cols.index(RUN_COLUMNS[0])]
+
+
+def stands_up_to(sub, name: str) -> float | None:
+    """The largest value v of parameter ``name`` such that every run of ``sub`` with ``name`` <= v stood (runs that
+    raised do not count); None when it already falls at the smallest value."""
+    ok = sub[sub["error"] == ""]
+    best = None
+    for v in sorted(ok[name].unique()):
+        if ok[ok[name] <= v]["fell"].astype(bool).any():
+            break
+        best = float(v)
+    return best
+
+
+def summary_lines(frame) -> list[str]:
+    params = parameters_of(frame)
+    lines = []
+    for variant in frame["variant"].unique():
+        sub = frame[frame["variant"] == variant]
+        errors = int((sub["error"] != "").sum())
+        valid = sub[sub["error"] == ""]
+        stood = int((~valid["fell"].astype(bool)).sum())
+        rate = stood / len(valid) if len(valid) else math.nan
+        limits = []
+        for p in params:
+            v = stands_up_to(sub, p)
+            limits.append(f"{p} <= {v:g}" if v is not None else f"falls at the smallest {p}")
+        text = f"{variant}: stood in {stood} of {len(valid)} runs ({100 * rate:.0f} %)"
+        if errors:
+            text += f", {errors} raised"
+        lines.append(text + "; every run stood up to " + ", ".join(limits))
+    return lines
+
+
+def _grid(sub, x: str, y: str, values: str):
+    xs, ys = np.sort(sub[x].unique()), np.sort(sub[y].unique())
+    m = np.full((ys.size, xs.size), np.nan)
+    for _, r in sub.iterrows():
+        m[np.searchsorted(ys, r[y]), np.searchsorted(xs, r[x])] = r[values]
+    return xs, ys, m
+
+
+def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path: str | Path | None = None) -> Path:
+    """The study's figure (default ``<out>/sweep.png``) and ``<out>/summary.txt``; returns the figure's path.
+    ``x``, ``y``, ``metric`` default to the spec's ``plot`` section (x: the first parameter, y: the second)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    frame = read_table(out)
+    if frame.empty:
+        raise ConfigError(f"{out}: the table has no finished run yet")
+    spec = _spec(out)
+    params = parameters_of(frame)
+    x = x or (spec.plot.x if spec and spec.plot.x else params[0])
+    y = y if y else (spec.plot.y if spec and spec.plot.y else (params[1] if len(params) > 1 else ""))
+    metric = metric or (spec.plot.metric if spec and spec.plot.metric else "")
+    for name, what in ((x, "x"), (y, "y")):
+        if name and name not in params:
+            raise ConfigError(f"--{what} {name}: not a parameter of this study ({params})")
+    metrics = [c for c in frame.columns[frame.columns.get_loc("error") + 1 :] if c != "wall_time"]
+    if metric and metric not in frame.columns:
+        raise ConfigError(f"--metric {metric}: not a column of the table ({metrics})")
+    units = {p.name: p.unit for p in (spec.grid + spec.random.parameters)} if spec else {}
+    label = {n: f"{n} [{units[n]}]" if units.get(n) else n for n in params}
+    variants = list(frame["variant"].unique())
+    fig, axes = plt.subplots(1, len(variants), figsize=(4.4 * len(variants) + 1.2, 4.0), squeeze=False,
+                             sharex=True, sharey=True)
+    stood_all = frame[(frame["error"] == "") & ~frame["fell"].astype(bool)]
+    norm = None
+    if metric and not stood_all.empty and np.isfinite(stood_all[metric]).any():
+        finite = stood_all[metric][np.isfinite(stood_all[metric])]
+        norm = matplotlib.colors.Normalize(float(finite.min()), float(finite.max()))
+    image = None
+    for ax, variant in zip(axes[0], variants):
+        sub = frame[frame["variant"] == variant]
+        ok = sub[sub["error"] == ""]
+        fell = ok["fell"].astype(bool)
+        if y:
+            full = len(sub) == sub[x].nunique() * sub[y].nunique()
+            if metric and norm is not None:
+                shown = ok[~fell]
+                if full:
+                    xs, ys, m = _grid(sub.assign(_m=np.where(sub["fell"].astype(bool) | (sub["error"] != ""), np.nan,
+                                                              sub[metric])), x, y, "_m")
+                    image = ax.pcolormesh(xs, ys, m, norm=norm, cmap="viridis", shading="nearest")
+                else:
+                    image = ax.scatter(shown[x], shown[y], c=shown[metric], norm=norm, cmap="viridis", s=60)
+            ax.scatter(ok[~fell][x], ok[~fell][y], facecolors="none", edgecolors="w" if metric else "tab:green",
+                       s=30, label="stood")
+            ax.scatter(ok[fell][x], ok[fell][y], marker="x", color="tab:red", s=60, label="fell")
+            bad = sub[sub["error"] != ""]
+            for _, r in bad.iterrows():
+                ax.annotate("?", (r[x], r[y]), ha="center", va="center", color="tab:orange", fontsize=14)
+            # the envelope: where stood (1) and fell (0) meet
+            if len(ok) >= 3 and fell.any() and (~fell).any():
+                s = (~fell).astype(float)
+                if full and not len(ok) < len(sub):
+                    xs, ys, m = _grid(ok.assign(_s=s), x, y, "_s")
+                    if xs.size > 1 and ys.size > 1:
+                        ax.contour(xs, ys, m, levels=[0.5], colors="k", linewidths=1.5)
+                else:
+                    try:
+                        ax.tricontour(ok[x], ok[y], s, levels=[0.5], colors="k", linewidths=1.5)
+                    except (ValueError, RuntimeError):
+                        pass  # too few or collinear points for a boundary
+            ax.set_ylabel(label[y])
+        else:
+            if metric:
+                ax.plot(ok[~fell][x], ok[~fell][metric], "o-", label="stood")
+                ax.set_ylabel(metric)
+            else:
+                ax.plot(ok[~fell][x], np.ones(int((~fell).sum())), "o", color="tab:green", label="stood")
+            ax.plot(ok[fell][x], np.zeros(int(fell.sum())) if not metric else np.full(int(fell.sum()), np.nan), "x",
+                    color="tab:red", label="fell")
+            for v in ok[fell][x]:
+                ax.axvline(v, color="tab:red", alpha=0.3)
+        n_ok = len(ok)
+        ax.set_title(f"{variant}: stood {int((~fell).sum())}/{n_ok}")
+        ax.set_xlabel(label[x])
+        ax.grid(alpha=0.3)
+    if image is not None:
+        fig.colorbar(image, ax=list(axes[0]), label=f"{metric} (runs that stood)")
+    axes[0][0].legend(loc="best", fontsize=8)
+    if spec and spec.description:
+        fig.suptitle(spec.description, fontsize=10)
+    target = Path(path) if path else out / FIGURE
+    fig.savefig(target, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    (out / SUMMARY).write_text("\n".join(summary_lines(frame)) + "\n", encoding="utf-8")
+    return target

@@ -1,0 +1,96 @@
+"""A study expanded into its runs: every (parameter point, variant) with its resolved scenario config, seed and hash.
+
+Expansion checks every run's config (the base scenario, the spec's and the variant's ``--set``s, the ``assign``ed
+fields) before anything runs: a bad field is a ConfigError naming it, the variant and the parameter point.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+from lomanip.config.loading import load_typed
+from lomanip.config.scenario import dump_scenario, load_scenario, resolve_scenario_path, validate
+from lomanip.config.schema import ConfigError
+from lomanip.config.sweep import SweepSpec
+from lomanip.overrides import apply_overrides
+from lomanip.sweep import expressions
+
+
+@dataclass(frozen=True)
+class Run:
+    """One task of a study: ``index`` (its row in the table), ``variant``, the parameter ``point`` (name -> value),
+    ``seed``, the resolved scenario ``config`` (YAML) and ``config_hash`` (of the config and the seed: what a rerun
+    skips when the table already has it)."""
+
+    index: int
+    variant: str
+    point: dict
+    seed: int
+    config: str
+    config_hash: str
+
+    def label(self) -> str:
+        return f"{self.variant} " + " ".join(f"{k}={v:g}" for k, v in self.point.items())
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """A study spec file, validated (ConfigError naming the file and the field)."""
+    return load_typed(SweepSpec, path)
+
+
+def config_hash(config: str, seed: int) -> str:
+    return hashlib.sha256(f"{config}\nseed: {seed}\n".encode()).hexdigest()[:16]
+
+
+def _points(spec: SweepSpec) -> list[dict]:
+    if spec.grid:
+        names = [p.name for p in spec.grid]
+        return [dict(zip(names, combo)) for combo in itertools.product(*(p.values for p in spec.grid))]
+    import numpy as np
+
+    rng = np.random.default_rng(spec.random.seed)
+    params = spec.random.parameters
+    draws = rng.uniform([p.low for p in params], [p.high for p in params], (spec.random.samples, len(params)))
+    return [{p.name: float(v) for p, v in zip(params, row)} for row in draws]
+
+
+def _value_text(value) -> str:
+    """A --set value: a float as repr gives it (exact), a list as a YAML flow list."""
+    if isinstance(value, list):
+        return "[" + ", ".join(_value_text(v) for v in value) + "]"
+    return repr(float(value))
+
+
+def expand(spec: SweepSpec, spec_dir: str | Path | None = None) -> list[Run]:
+    """The runs of ``spec``, point-major (every variant of a point, then the next point). A relative scenario path
+    is taken from ``spec_dir`` (the spec file's folder) when the file is there."""
+    scenario = spec.scenario
+    if spec_dir is not None and scenario.endswith((".yaml", ".yml")) and (Path(spec_dir) / scenario).is_file():
+        scenario = str(Path(spec_dir) / scenario)
+    base = load_scenario(resolve_scenario_path(scenario))
+    names = spec.parameter_names()
+    trees = {f: expressions.parse(text, names, f"assign.{f}") for f, text in spec.assign.items()}
+    used = set().union(*(expressions.names_used(t) for t in trees.values()))
+    unused = [n for n in names if n not in used]
+    if unused:
+        raise ConfigError(f"assign: the parameters {unused} set no config field (use them in an assign expression)")
+    runs = []
+    for point in _points(spec):
+        assigned = [f"{f}={_value_text(expressions.evaluate(t, point, f'assign.{f}'))}" for f, t in trees.items()]
+        for variant in spec.variants:
+            index = len(runs)
+            where = f"variant {variant.name} at " + ", ".join(f"{k}={v:g}" for k, v in point.items())
+            try:
+                cfg = apply_overrides(base, list(spec.set) + list(variant.set) + assigned)
+                if spec.duration > 0.0:
+                    cfg.duration = spec.duration
+                    validate(cfg)
+            except ConfigError as e:
+                raise ConfigError(f"{where}: {e}") from e
+            config = dump_scenario(cfg)
+            seed = spec.random.seed + index
+            runs.append(Run(index, variant.name, dict(point), seed, config, config_hash(config, seed)))
+    return runs

@@ -288,3 +288,24 @@ def test_integrate_mode_tracks_the_com_integrated_from_the_st_acceleration(robot
     ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
     ik.set_q(sys.GetOutputPort("q").Eval(ctx))
     np.testing.assert_allclose(ik.com()[:2], cmd[:2], atol=1e-5)
+
+
+def test_the_base_task_rows_and_rotation_are_drakes(robot):
+    """The solve takes the floating base's angular Jacobian as the constant [I 0] (its velocity is v[0:3], in world)
+    and its rotation from q[0:4]: both Drake's at random configurations."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
+    plant, W = robot.plant, robot.plant.world_frame()
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q = robot.q_nominal.copy()
+        quat = rng.normal(size=4)
+        q[:4] = quat / np.linalg.norm(quat)
+        q[7:] += rng.normal(0.0, 0.2, q.size - 7)
+        ik.set_q(q)
+        frame = robot.base_body.body_frame()
+        J = plant.CalcJacobianSpatialVelocity(ik.ctx, JacobianWrtVariable.kV, frame, np.zeros(3), W, W)
+        np.testing.assert_array_equal(J[:3], ik._J[27:30])
+        np.testing.assert_allclose(np.array(ik._base_rotation(q)), frame.CalcPoseInWorld(ik.ctx).rotation().matrix(),
+                                   atol=1e-15)

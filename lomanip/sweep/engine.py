@@ -67,7 +67,7 @@ def _local_cluster(workers: int | None):
     from distributed import LocalCluster
 
     n = workers or os.cpu_count() or 1
-    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                         silence_logs=logging.WARNING, env=dict(SINGLE_THREAD_ENV))
 
 

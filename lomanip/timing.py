@@ -3,6 +3,11 @@
 ``BlockTimer`` wraps the callback methods of the block classes *before* the diagram is built (Drake keeps the bound
 methods it was given at declaration), attributes each call's exclusive time (nested evaluations of upstream blocks are
 subtracted from the caller) to the tick floor(t / dt), and restores the classes on exit.
+
+``ReplayCallbacks`` wraps the same callbacks so that each computes once and then replays its first result (an output
+copies it, an update does nothing): the closed loop's cost with free Python blocks, i.e. what the diagram, the
+events, the callbacks' crossings into Python and the plant cost on their own (the robot then holds its first
+commands: it stands).
 """
 
 from __future__ import annotations
@@ -49,13 +54,58 @@ BLOCKS = {  # by block name (lomanip.diagram): the classes and callbacks that ar
 }
 
 
-class BlockTimer:
+class _Patched:
+    """Replaces the BLOCKS callbacks by ``self._wrap(block, fn)`` while active (before the diagram is built)."""
+
+    def __init__(self):
+        self._saved: list[tuple[type, str, object]] = []
+
+    def __enter__(self):
+        for block, spec in BLOCKS.items():
+            if spec is None:
+                continue
+            cls, methods = spec
+            for m in methods:
+                fn = cls.__dict__[m]
+                self._saved.append((cls, m, fn))
+                setattr(cls, m, self._wrap(block, fn))
+        return self
+
+    def __exit__(self, *exc):
+        for cls, m, fn in reversed(self._saved):
+            setattr(cls, m, fn)
+        self._saved.clear()
+
+
+class ReplayCallbacks(_Patched):
+    """Each block callback computes once per system (and output size), then replays that result."""
+
+    def _wrap(self, block: str, fn):
+        done: dict = {}
+
+        def replay(obj, context, out, *args, **kwargs):
+            if fn.__name__ in ("_update", "_record"):  # an update event: the state keeps its value
+                if id(obj) not in done:
+                    done[id(obj)] = fn(obj, context, out, *args, **kwargs)
+                return None
+            key = (id(obj), out.size())
+            if key not in done:
+                fn(obj, context, out, *args, **kwargs)
+                done[key] = out.get_value().copy()
+            else:
+                out.get_mutable_value()[:] = done[key]
+            return None
+
+        return replay
+
+
+class BlockTimer(_Patched):
     def __init__(self, dt: float):
+        super().__init__()
         self.dt = dt
         self.samples: dict[str, dict[int, float]] = defaultdict(lambda: defaultdict(float))
         self.calls: dict[str, int] = defaultdict(int)
         self._stack: list[float] = []
-        self._saved: list[tuple[type, str, object]] = []
 
     def _wrap(self, block: str, fn):
         timer = self
@@ -75,22 +125,6 @@ class BlockTimer:
                 timer.calls[block] += 1
 
         return wrapped
-
-    def __enter__(self):
-        for block, spec in BLOCKS.items():
-            if spec is None:
-                continue
-            cls, methods = spec
-            for m in methods:
-                fn = cls.__dict__[m]
-                self._saved.append((cls, m, fn))
-                setattr(cls, m, self._wrap(block, fn))
-        return self
-
-    def __exit__(self, *exc):
-        for cls, m, fn in reversed(self._saved):
-            setattr(cls, m, fn)
-        self._saved.clear()
 
     def medians_us(self, ticks: int) -> dict[str, float]:
         """Median over ``ticks`` controller ticks of each block's exclusive time per tick [us] (0 for idle ticks)."""

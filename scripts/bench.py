@@ -14,6 +14,10 @@ A third run separates the physics of the motion from the controller: the plant a
 trajectory sources, the desired state and feed-forward torques the closed loop fed it at every plant step
 (``plant_replay_rtf``; the robot steps as in the closed loop, with no Python in the loop).
 
+``--floor`` adds the framework floor: the closed loop with every block's Python callback replaying its first result
+(lomanip.timing.ReplayCallbacks), i.e. the diagram, its events, the crossings into Python and the plant at no cost
+of Python computation (``floor_rtf``, ``floor_over_plant_wall_ratio``; the robot holds its first commands).
+
 ``--scenario NAME`` times another scenario's closed loop against its own world (the plant-only model is the closed
 loop's plant, robot and object, but has no external loads: for scenarios with them the replay is skipped, null).
 """
@@ -29,7 +33,7 @@ from pydrake.systems.analysis import Simulator
 from lomanip.config import load_scenario, resolve_scenario_path
 from lomanip.diagram import build_closed_loop, build_plant_only
 from lomanip.overrides import apply_overrides
-from lomanip.timing import BlockTimer
+from lomanip.timing import BlockTimer, ReplayCallbacks
 
 
 def plant_only_wall(cfg, duration: float, inputs=None) -> tuple[float, float]:
@@ -88,11 +92,12 @@ def main(argv=None):
     ap.add_argument("--controller-period", type=float, metavar="SECONDS",
                     help="the controller period pg.dt (default: the scenario's)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--floor", action="store_true", help="also time the closed loop with free Python blocks")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     sets = args.set + ([f"pg.dt={args.controller_period!r}"] if args.controller_period is not None else [])
     cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), sets)
-    plant_walls, loop_walls, plant_cpu, loop_cpu, replay_walls = [], [], [], [], []
+    plant_walls, loop_walls, plant_cpu, loop_cpu, replay_walls, floor_walls = [], [], [], [], [], []
     fell = False
     replay = record_plant_inputs(cfg, args.duration)
     for _ in range(args.repeats):  # interleaved, so that machine noise hits all alike
@@ -105,6 +110,9 @@ def main(argv=None):
         fell |= f
         if replay is not None:
             replay_walls.append(plant_only_wall(cfg, args.duration, replay)[0])
+        if args.floor:
+            with ReplayCallbacks():
+                floor_walls.append(closed_loop_wall(cfg, args.duration)[0])
     d = args.duration
     res = {
         "scenario": args.scenario,
@@ -124,6 +132,10 @@ def main(argv=None):
         "closed_loop_cpu_s": loop_cpu,
         "plant_replay_walls_s": replay_walls,
     }
+    if floor_walls:
+        res["floor_rtf"] = d / float(np.median(floor_walls))
+        res["floor_over_plant_wall_ratio"] = float(np.median(floor_walls) / np.median(plant_walls))
+        res["floor_walls_s"] = floor_walls
     ticks = int(round(d / cfg.pg.dt))
     with BlockTimer(cfg.pg.dt) as timer:
         loop = build_closed_loop(cfg)
@@ -135,6 +147,9 @@ def main(argv=None):
           f"{res['closed_loop_rtf']:.2f}; wall ratio closed / plant {res['closed_over_plant_wall_ratio']:.2f} "
           f"(CPU-time ratio {res['closed_over_plant_cpu_ratio']:.2f}); the plant replaying the closed loop's inputs: "
           + (f"{res['plant_replay_rtf']:.2f}" if replay_walls else "not measured (external loads)"))
+    if floor_walls:
+        print(f"the framework floor (Python blocks replaying their first results): real-time factor "
+              f"{res['floor_rtf']:.2f}, wall ratio over the plant alone {res['floor_over_plant_wall_ratio']:.2f}")
     print(f"median exclusive time per {1000 * cfg.pg.dt:g} ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")

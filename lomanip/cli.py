@@ -213,21 +213,20 @@ def cmd_sweep(args) -> int:
         return EXIT_INTERRUPTED
     print(f"{n} runs ({result.ran} run now, {result.skipped} already there) in {result.path}")
     if n:
-        from lomanip.sweep.plots import plot_sweep, summary_lines
+        from lomanip.sweep.plots import plot_sweep, study_summary
 
         print(plot_sweep(out))
-        for line in summary_lines(result.table):
+        for line in study_summary(out):
             print(f"  {line}")
     return EXIT_OK
 
 
 def cmd_sweep_plot(args) -> int:
     _sweep_modules()
-    from lomanip.sweep.plots import plot_sweep, summary_lines
-    from lomanip.sweep.table import read_table
+    from lomanip.sweep.plots import plot_sweep, study_summary
 
     print(plot_sweep(args.dir, x=args.x or "", y=args.y or "", metric=args.metric or "", path=args.out))
-    for line in summary_lines(read_table(args.dir)):
+    for line in study_summary(args.dir):
         print(f"  {line}")
     return EXIT_OK
 

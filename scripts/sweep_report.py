@@ -18,7 +18,7 @@ STUDIES = ("cart_friction_mass", "test_case_3_disturbance", "push_recovery")
 
 
 def study_section(name: str, out: Path, figure: Path) -> list[str]:
-    from lomanip.sweep.plots import parameters_of, plot_sweep, summary_lines
+    from lomanip.sweep.plots import parameters_of, plot_sweep, study_summary
     from lomanip.sweep.runs import load_spec
     from lomanip.sweep.table import read_table
 
@@ -31,7 +31,7 @@ def study_section(name: str, out: Path, figure: Path) -> list[str]:
              f"{frame['wall_time'].sum() / 60:.0f} min of run time in all. Parameters: "
              + "; ".join(f"{p} in {sorted(frame[p].unique().tolist())}" for p in params) + ".", "",
              f"![{name}]({figure.name})", ""]
-    lines += [f"- {s}" for s in summary_lines(frame)]
+    lines += [f"- {s}" for s in study_summary(out)]
     lines += ["", "| variant | runs | stood | " + " | ".join(f"median {m}" for m in spec.metrics) + " |",
               "|---|---|---|" + "---|" * len(spec.metrics)]
     for variant in frame["variant"].unique():

@@ -7,8 +7,8 @@ set:
 variants:
   - {name: full}
 grid:
-  - {name: magnitude, values: [50.0, 100.0, 150.0, 200.0, 250.0, 300.0], unit: N}
-  - {name: direction, values: [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0], unit: deg}
+  - {name: magnitude, values: [100.0, 200.0, 300.0, 400.0, 500.0, 600.0], unit: N}
+  - {name: direction, values: [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0], unit: deg, ordered: false}
 assign:
   sim.loads[0].profile.levels[0].force: "[magnitude * cos(radians(direction)), magnitude * sin(radians(direction)), 0.0]"
 metrics: [max_base_tilt_deg, dcm_error_rms, foot_slip_m]

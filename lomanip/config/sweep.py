@@ -34,13 +34,15 @@ IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 @dataclass
 class SweepParameterConfig(Section):
     """One axis of a study: its ``name`` (a column of the table, and what ``assign`` expressions use), the grid's
-    ``values``, or for random samples the interval [``low``, ``high``]."""
+    ``values``, or for random samples the interval [``low``, ``high``]. ``ordered: false`` marks an axis without a
+    "harder" end (a direction): the summary then gives no "stood up to" for it."""
 
     name: str = ""
     values: list[float] = numbers(-1.0e9, 1.0e9, max_items=1000)
     low: float = num(0.0, -1.0e9, 1.0e9)
     high: float = num(0.0, -1.0e9, 1.0e9)
     unit: str = ""
+    ordered: bool = True
 
     def check(self, path: str) -> None:
         require(bool(IDENTIFIER.match(self.name)), f"{path}.name", "must be an identifier (letters, digits, _)",

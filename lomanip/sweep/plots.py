@@ -27,6 +27,18 @@ def _spec(out: Path):
     return load_spec(path) if path.is_file() else None
 
 
+def unordered_of(spec) -> tuple[str, ...]:
+    """The spec's parameters marked ``ordered: false`` (none without a spec)."""
+    if spec is None:
+        return ()
+    return tuple(p.name for p in spec.grid + spec.random.parameters if not p.ordered)
+
+
+def study_summary(out: str | Path) -> list[str]:
+    """The summary lines of the study folder ``out`` (its table and spec)."""
+    return summary_lines(read_table(out), unordered_of(_spec(Path(out))))
+
+
 def parameters_of(frame) -> list[str]:
     """The parameter columns: between ``variant`` and ``seed``."""
     cols = list(frame.columns)
@@ -45,8 +57,9 @@ def stands_up_to(sub, name: str) -> float | None:
     return best
 
 
-def summary_lines(frame) -> list[str]:
-    params = parameters_of(frame)
+def summary_lines(frame, unordered=()) -> list[str]:
+    """One line per variant; ``unordered``: parameters without a "harder" end (no "stood up to" for them)."""
+    params = [p for p in parameters_of(frame) if p not in unordered]
     lines = []
     for variant in frame["variant"].unique():
         sub = frame[frame["variant"] == variant]
@@ -61,7 +74,7 @@ def summary_lines(frame) -> list[str]:
         text = f"{variant}: stood in {stood} of {len(valid)} runs ({100 * rate:.0f} %)"
         if errors:
             text += f", {errors} raised"
-        lines.append(text + "; every run stood up to " + ", ".join(limits))
+        lines.append(text + ("; every run stood up to " + ", ".join(limits) if limits else ""))
     return lines
 
 
@@ -162,5 +175,5 @@ def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path
     target = Path(path) if path else out / FIGURE
     fig.savefig(target, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    (out / SUMMARY).write_text("\n".join(summary_lines(frame)) + "\n", encoding="utf-8")
+    (out / SUMMARY).write_text("\n".join(summary_lines(frame, unordered_of(spec))) + "\n", encoding="utf-8")
     return target

@@ -194,6 +194,7 @@ def test_the_envelope_summary_is_the_largest_value_up_to_which_every_run_stood()
     assert stands_up_to(frame, "b") == 0.0  # b = 1 falls with a = 3
     assert summary_lines(frame) == ["v: stood in 9 of 12 runs (75 %); every run stood up to a <= 1, b <= 0"]
     assert stands_up_to(_frame({(0, 0): True, (1, 0): False}), "a") is None
+    assert summary_lines(frame, x="a", y="b")[0].endswith("the largest b it stood at, by a: 0: 2, 1: 2, 2: 1, 3: 0")
     # an axis without a harder end (a direction) gets no "up to"
     assert summary_lines(frame, unordered=("b",)) == ["v: stood in 9 of 12 runs (75 %); every run stood up to a <= 1"]
 

@@ -18,4 +18,4 @@ assign:
   plan.left_hand.disturbance.sinusoids[0].period: period
   plan.right_hand.disturbance.sinusoids[0].period: period
 metrics: [dcm_error_balance_rms, com_error_rms, max_base_tilt_deg]
-plot: {x: amplitude, y: period, metric: dcm_error_balance_rms}
+plot: {x: period, y: amplitude, metric: dcm_error_balance_rms}

@@ -35,8 +35,11 @@ def unordered_of(spec) -> tuple[str, ...]:
 
 
 def study_summary(out: str | Path) -> list[str]:
-    """The summary lines of the study folder ``out`` (its table and spec)."""
-    return summary_lines(read_table(out), unordered_of(_spec(Path(out))))
+    """The summary lines of the study folder ``out`` (its table and spec, whose plot.x and plot.y give the
+    boundary)."""
+    spec = _spec(Path(out))
+    x, y = (spec.plot.x, spec.plot.y) if spec else ("", "")
+    return summary_lines(read_table(out), unordered_of(spec), x, y)
 
 
 def parameters_of(frame) -> list[str]:
@@ -57,8 +60,17 @@ def stands_up_to(sub, name: str) -> float | None:
     return best
 
 
-def summary_lines(frame, unordered=()) -> list[str]:
-    """One line per variant; ``unordered``: parameters without a "harder" end (no "stood up to" for them)."""
+def largest_standing(sub, x: str, y: str) -> dict[float, float | None]:
+    """For each value of ``x``, the largest value of ``y`` at which a run of ``sub`` stood (None: none stood): the
+    envelope's boundary in numbers."""
+    ok = sub[(sub["error"] == "") & ~sub["fell"].astype(bool)]
+    return {float(v): (float(ok[ok[x] == v][y].max()) if (ok[x] == v).any() else None)
+            for v in sorted(sub[x].unique())}
+
+
+def summary_lines(frame, unordered=(), x: str = "", y: str = "") -> list[str]:
+    """One line per variant; ``unordered``: parameters without a "harder" end (no "stood up to" for them); with
+    ``x`` and ``y``, also the largest ``y`` it stood at for each ``x`` (``largest_standing``)."""
     params = [p for p in parameters_of(frame) if p not in unordered]
     lines = []
     for variant in frame["variant"].unique():
@@ -74,7 +86,12 @@ def summary_lines(frame, unordered=()) -> list[str]:
         text = f"{variant}: stood in {stood} of {len(valid)} runs ({100 * rate:.0f} %)"
         if errors:
             text += f", {errors} raised"
-        lines.append(text + ("; every run stood up to " + ", ".join(limits) if limits else ""))
+        text += "; every run stood up to " + ", ".join(limits) if limits else ""
+        if x and y and y not in unordered:
+            best = largest_standing(sub, x, y)
+            text += f"; the largest {y} it stood at, by {x}: " + ", ".join(
+                f"{k:g}: {'-' if v is None else f'{v:g}'}" for k, v in best.items())
+        lines.append(text)
     return lines
 
 
@@ -169,11 +186,11 @@ def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path
         ax.grid(alpha=0.3)
     if image is not None:
         fig.colorbar(image, ax=list(axes[0]), label=f"{metric} (runs that stood)")
-    axes[0][0].legend(loc="best", fontsize=8)
+    axes[0][0].legend(loc="upper left", bbox_to_anchor=(0.0, -0.14), ncol=2, fontsize=8, frameon=False)
     if spec and spec.description:
         fig.suptitle(spec.description, fontsize=10)
     target = Path(path) if path else out / FIGURE
     fig.savefig(target, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    (out / SUMMARY).write_text("\n".join(summary_lines(frame, unordered_of(spec))) + "\n", encoding="utf-8")
+    (out / SUMMARY).write_text("\n".join(study_summary(out)) + "\n", encoding="utf-8")
     return target

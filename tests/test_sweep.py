@@ -68,6 +68,11 @@ def synchronous(tmp_path_factory):
     (("{name: kp,", "{name: fell,"), "parameter names must differ from the table's own columns"),
     (("scenario: stand", "scenario: nowhere"), "unknown scenario 'nowhere'"),
     (("duration: 1.0", "duration: -1.0"), "duration: must be a finite number in [0, 3600] s"),
+    (("st.k_p: kp", "st.k_p: (-kp) ** 0.5"), "not a finite real number"),
+    (("st.k_p: kp", "st.k_p: kp * sin"), "names the function 'sin' without calling it"),
+    (("metrics: [dcm_error_rms", "metrics: [fall_time"), "metrics: must differ from the table's own columns"),
+    (("metrics: [dcm_error_rms, max_base_tilt_deg]", "metrics: [dcm_error_rms, dcm_error_rms]"),
+     "metrics: must be unique"),
 ])
 def test_a_bad_spec_is_one_error_naming_the_field_before_anything_runs(tmp_path, edit, message):
     spec = write_spec(tmp_path, TINY.replace(*edit))
@@ -174,8 +179,45 @@ def test_a_run_that_raises_is_a_row_with_its_error_and_the_sweep_finishes(tmp_pa
     assert lifted["dcm_error_rms"].isna().all()
     full = t[t["variant"] == "full"]
     assert (full["error"] == "").all() and (~full["fell"].astype(bool)).all()
-    lines = summary_lines(t)
-    assert lines[1].startswith("lifted: stood in 0 of 0 runs") and "2 raised" in lines[1]
+    lines = summary_lines(t, x="kp", y="kp")
+    assert lines[1] == "lifted: all 2 runs raised (see the table's error column)"
+    assert plot_sweep(tmp_path / "out").is_file()  # the maps draw around the runs that raised
+
+
+@pytest.mark.slow
+def test_a_metric_a_run_does_not_have_is_an_empty_column_not_an_abort(tmp_path):
+    text = TINY.replace("  - {name: no_compensation, set: [st.force_error_compensation=false]}\n", "").replace(
+        "metrics: [dcm_error_rms, max_base_tilt_deg]", "metrics: [dcm_error_rms, no_such_metric]").replace(
+        "plot: {x: kp, metric: dcm_error_rms}", "")
+    said = []
+    result = run_sweep(write_spec(tmp_path, text), tmp_path / "out", scheduler="synchronous", echo=said.append)
+    assert result.ran == 2 and (result.table["error"] == "").all()
+    assert result.table["no_such_metric"].isna().all() and result.table["dcm_error_rms"].notna().all()
+    assert any("metric 'no_such_metric' is in no finished run" in line for line in said)
+
+
+def test_a_folder_another_sweep_writes_to_is_refused(tmp_path):
+    import fcntl
+
+    out = tmp_path / "out"
+    out.mkdir()
+    with open(out / ".lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(ConfigError, match="another sweep is writing there"):
+            run_sweep(write_spec(tmp_path, TINY), out, scheduler="synchronous", echo=lambda s: None)
+    assert not (out / "rows").exists()
+
+
+def test_a_grid_times_random_samples_keeps_unchanged_runs_hashes(tmp_path):
+    text = TINY.replace("assign:", "random: {samples: 3, seed: 7, parameters: [{name: w, low: 0.0, high: 0.1}]}\n"
+                                   "assign:\n  plan.midpoint[0]: w")
+    runs = expand(load_spec(write_spec(tmp_path, text)), tmp_path)
+    assert len(runs) == 2 * 3 * 2 and len({r.point["w"] for r in runs}) == 3
+    assert all(0.0 <= r.point["w"] <= 0.1 for r in runs) and {r.seed for r in runs} == {7}
+    # a new grid value leaves the other runs' hashes as they were (the hash is of the config and the study's seed)
+    more = expand(load_spec(write_spec(tmp_path, text.replace("values: [1.0, 1.5]", "values: [1.0, 1.25, 1.5]"),
+                                       "more.yaml")), tmp_path)
+    assert {r.config_hash for r in runs} <= {r.config_hash for r in more}
 
 
 # ------------------------------------------------------------------------------------------------ maps

@@ -11,7 +11,7 @@ how they set config fields, the metrics to collect and the map to draw.
     grid:                                  # the full factorial of these values ...
       - {name: friction, values: [0.05, 0.2, 0.4, 0.6]}
       - {name: mass, values: [5, 20, 40, 62], unit: kg}
-    random: {samples: 0, seed: 0, parameters: []}   # ... plus random samples in [low, high]
+    random: {samples: 0, seed: 0, parameters: []}   # ... times random samples in [low, high] (seeded)
     assign:                                # config field <- an expression of the parameters
       object.actual.friction: friction
       object.actual.mass: mass
@@ -112,8 +112,9 @@ class SweepSpec(Section):
         if self.random.parameters:
             require(self.random.samples > 0, "random.samples", "must be > 0 when random.parameters are given",
                     self.random.samples)
-        if self.grid and self.random.parameters:
-            raise ConfigError("random.parameters: a study is a grid or random samples, not both (make two studies)")
+        else:
+            require(self.random.samples == 0, "random.parameters", "must list the sampled parameters when "
+                    "random.samples > 0", self.random.samples)
         dupes = sorted({n for n in names if names.count(n) > 1})
         require(not dupes, "grid", "parameter names must be unique", dupes)
         reserved = {"run", "variant", "seed", "config_hash", "fell", "fall_time", "fall_reason", "error",
@@ -121,6 +122,9 @@ class SweepSpec(Section):
         clash = sorted(set(names) & reserved | {n for n in names if n in self.metrics})
         require(not clash, "grid", f"parameter names must differ from the table's own columns {sorted(reserved)} "
                 "and from the metrics", clash)
+        require(not set(self.metrics) & reserved, "metrics", f"must differ from the table's own columns "
+                f"{sorted(reserved)}", sorted(set(self.metrics) & reserved))
+        require(len(set(self.metrics)) == len(self.metrics), "metrics", "must be unique", self.metrics)
         require(bool(self.assign), "assign", "must map config fields to expressions of the parameters")
         if self.plot.x:
             require(self.plot.x in names, "plot.x", f"must be a parameter ({names})", self.plot.x)

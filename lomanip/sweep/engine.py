@@ -8,9 +8,12 @@ debugging: a run's traceback is then this process's).
 
 from __future__ import annotations
 
+import fcntl
 import logging
+import math
 import os
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +23,7 @@ from lomanip.sweep.runs import Run, expand, load_spec
 from lomanip.sweep.task import SINGLE_THREAD_ENV, run_task
 
 SYNCHRONOUS = "synchronous"
+TABLE_EVERY = 2.0  # s: results.parquet is rewritten at most this often while runs finish, and at the end
 
 
 @dataclass
@@ -49,15 +53,20 @@ class _Collector:
         self.out, self.runs, self.rows = out, runs, rows
         self.parameters, self.metrics = parameters, metrics
         self.total, self.count, self.echo, self.on_row = total, 0, echo, on_row
+        self._written = -math.inf
+
+    def write_table(self) -> Path:
+        self._written = time.monotonic()
+        return tbl.write_table(self.out, tbl.assemble(self.runs, self.rows, self.parameters, self.metrics))
 
     def __call__(self, run: Run, row: dict) -> None:
-        if row["error"].startswith("MetricError"):
-            raise ConfigError(f"metrics: {row['error'].split(': ', 1)[1]}")
         row = dict(row, run=run.index, variant=run.variant, seed=run.seed, config_hash=run.config_hash, **run.point)
         tbl.write_row(self.out, row)
         self.rows[run.config_hash] = row
-        tbl.write_table(self.out, tbl.assemble(self.runs, self.rows, self.parameters, self.metrics))
         self.count += 1
+        now = time.monotonic()
+        if now - self._written >= TABLE_EVERY:  # the rows/ files already keep every finished run
+            self.write_table()
         self.echo(f"[{self.count}/{self.total}] {run.label()}: {_outcome(row)} ({row['wall_time']:.1f} s)")
         if self.on_row is not None:
             self.on_row(run, row)
@@ -66,7 +75,7 @@ class _Collector:
 def _local_cluster(workers: int | None):
     from distributed import LocalCluster
 
-    n = workers or os.cpu_count() or 1
+    n = workers or len(os.sched_getaffinity(0)) or 1
     return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                         silence_logs=logging.WARNING, env=dict(SINGLE_THREAD_ENV))
 
@@ -87,10 +96,10 @@ def _run_distributed(todo: list[Run], collect, metrics, keep, workers, scheduler
             run = futures[fut.key][1]
             try:
                 row = fut.result()
-            except Exception as e:  # noqa: BLE001 -- the worker died or the task could not run: the run's row says so
-                row = {"fell": None, "fall_time": float("nan"), "fall_reason": "",
-                       "error": f"{type(e).__name__}: {' '.join(str(e).split())[:500]}", "wall_time": float("nan"),
-                       **{m: float("nan") for m in metrics}}
+            except Exception as e:  # noqa: BLE001 -- the cluster, not the run, failed (a run's own errors are rows)
+                collect.echo(f"the cluster lost run {run.index} ({run.label()}): {type(e).__name__}: "
+                             f"{' '.join(str(e).split())[:200]}; stopping (rerun to finish)")
+                return True
             collect(run, row)
             if stop is not None and stop.is_set():
                 return True
@@ -135,6 +144,20 @@ def run_sweep(spec_path: str | Path, out: str | Path, workers: int | None = None
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    lock = open(out / ".lock", "w")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as e:
+        lock.close()
+        raise ConfigError(f"--out {out}: another sweep is writing there (wait for it, or choose another folder)") from e
+    try:
+        return _run_locked(spec, spec_path, runs, out, workers, scheduler, keep_logs, stop, on_row, echo)
+    finally:
+        lock.close()
+
+
+def _run_locked(spec, spec_path: Path, runs: list[Run], out: Path, workers, scheduler, keep_logs, stop, on_row,
+                echo) -> SweepResult:
     (out / "spec.yaml").write_text(spec_path.read_text(encoding="utf-8"), encoding="utf-8")
     parameters, metrics = spec.parameter_names(), list(spec.metrics)
     rows = {h: r for h, r in tbl.finished_rows(out).items() if _done(r, metrics)}
@@ -154,6 +177,10 @@ def run_sweep(spec_path: str | Path, out: str | Path, workers: int | None = None
             interrupted = _run_synchronous(todo, collect, metrics, keep, stop)
         else:
             interrupted = _run_distributed(todo, collect, metrics, keep, workers, scheduler, stop)
+    path = collect.write_table()
     frame = tbl.assemble(runs, rows, parameters, metrics)
-    path = tbl.write_table(out, frame)
+    ok = frame[frame["error"] == ""]
+    for m in metrics:
+        if len(ok) and ok[m].isna().all():
+            echo(f"warning: metric {m!r} is in no finished run's metrics.json (its column is empty)")
     return SweepResult(frame, collect.count, skipped, interrupted, path)

@@ -36,15 +36,19 @@ def parse(text: str, names: list[str], where: str) -> ast.Expression:
             if node.id in allowed or node.id in FUNCTIONS:
                 continue
             raise ConfigError(f"{where}: {text!r} uses {node.id!r}, not a parameter ({names}) nor pi")
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS:
+            if not node.keywords and node.args:
+                continue
         if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
             continue
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             continue
-        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS
-                and not node.keywords):
-            continue
         raise ConfigError(f"{where}: {text!r}: only numbers, parameters, pi, + - * / **, lists and the functions "
                           f"{sorted(FUNCTIONS)} are allowed")
+    called = {id(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and node.id in FUNCTIONS and id(node) not in called:
+            raise ConfigError(f"{where}: {text!r} names the function {node.id!r} without calling it")
     return tree
 
 
@@ -72,6 +76,10 @@ def evaluate(tree: ast.Expression, values: dict[str, float], where: str):
         return FUNCTIONS[node.func.id](*(ev(a) for a in node.args))
 
     try:
-        return ev(tree)
+        value = ev(tree)
     except (ArithmeticError, ValueError, TypeError) as e:
         raise ConfigError(f"{where}: cannot be evaluated at {values} ({e})") from e
+    flat = value if isinstance(value, list) else [value]
+    if any(not isinstance(v, float) or v != v or v in (float("inf"), float("-inf")) for v in flat):
+        raise ConfigError(f"{where}: at {values} it is {value!r}, not a finite real number (or list of them)")
+    return value

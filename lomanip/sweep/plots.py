@@ -48,13 +48,18 @@ def parameters_of(frame) -> list[str]:
     return cols[cols.index("variant") + 1 : cols.index(RUN_COLUMNS[0])]
 
 
+def _fell(frame):
+    """The ``fell`` column as plain booleans (a run that raised has no fall: False here; select on ``error``)."""
+    return frame["fell"].fillna(False).astype(bool)
+
+
 def stands_up_to(sub, name: str) -> float | None:
     """The largest value v of parameter ``name`` such that every run of ``sub`` with ``name`` <= v stood (runs that
     raised do not count); None when it already falls at the smallest value."""
     ok = sub[sub["error"] == ""]
     best = None
     for v in sorted(ok[name].unique()):
-        if ok[ok[name] <= v]["fell"].astype(bool).any():
+        if _fell(ok[ok[name] <= v]).any():
             break
         best = float(v)
     return best
@@ -63,7 +68,7 @@ def stands_up_to(sub, name: str) -> float | None:
 def largest_standing(sub, x: str, y: str) -> dict[float, float | None]:
     """For each value of ``x``, the largest value of ``y`` at which a run of ``sub`` stood (None: none stood): the
     envelope's boundary in numbers."""
-    ok = sub[(sub["error"] == "") & ~sub["fell"].astype(bool)]
+    ok = sub[(sub["error"] == "") & ~_fell(sub)]
     return {float(v): (float(ok[ok[x] == v][y].max()) if (ok[x] == v).any() else None)
             for v in sorted(sub[x].unique())}
 
@@ -77,17 +82,22 @@ def summary_lines(frame, unordered=(), x: str = "", y: str = "") -> list[str]:
         sub = frame[frame["variant"] == variant]
         errors = int((sub["error"] != "").sum())
         valid = sub[sub["error"] == ""]
-        stood = int((~valid["fell"].astype(bool)).sum())
-        rate = stood / len(valid) if len(valid) else math.nan
+        if valid.empty:
+            lines.append(f"{variant}: all {errors} runs raised (see the table's error column)")
+            continue
+        stood = int((~_fell(valid)).sum())
+        text = f"{variant}: stood in {stood} of {len(valid)} runs ({100 * stood / len(valid):.0f} %)"
+        if errors:
+            text += f", {errors} raised"
         limits = []
         for p in params:
             v = stands_up_to(sub, p)
-            limits.append(f"{p} <= {v:g}" if v is not None else f"falls at the smallest {p}")
-        text = f"{variant}: stood in {stood} of {len(valid)} runs ({100 * rate:.0f} %)"
-        if errors:
-            text += f", {errors} raised"
-        text += "; every run stood up to " + ", ".join(limits) if limits else ""
-        if x and y and y not in unordered:
+            limits.append(f"{p} <= {v:g}" if v is not None else f"{p}: none (it fell at the smallest)")
+        if stood == 0:
+            text += "; it fell in every run"
+        elif limits:
+            text += "; every run stood up to " + ", ".join(limits)
+        if x and y and y not in unordered and 0 < stood and sub[x].nunique() <= 12:
             best = largest_standing(sub, x, y)
             text += f"; the largest {y} it stood at, by {x}: " + ", ".join(
                 f"{k:g}: {'-' if v is None else f'{v:g}'}" for k, v in best.items())
@@ -118,7 +128,8 @@ def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path
     spec = _spec(out)
     params = parameters_of(frame)
     x = x or (spec.plot.x if spec and spec.plot.x else params[0])
-    y = y if y else (spec.plot.y if spec and spec.plot.y else (params[1] if len(params) > 1 else ""))
+    others = [p for p in params if p != x]
+    y = y if y else (spec.plot.y if spec and spec.plot.y and spec.plot.y != x else (others[0] if others else ""))
     metric = metric or (spec.plot.metric if spec and spec.plot.metric else "")
     for name, what in ((x, "x"), (y, "y")):
         if name and name not in params:
@@ -131,7 +142,7 @@ def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path
     variants = list(frame["variant"].unique())
     fig, axes = plt.subplots(1, len(variants), figsize=(4.4 * len(variants) + 1.2, 4.0), squeeze=False,
                              sharex=True, sharey=True)
-    stood_all = frame[(frame["error"] == "") & ~frame["fell"].astype(bool)]
+    stood_all = frame[(frame["error"] == "") & ~_fell(frame)]
     norm = None
     if metric and not stood_all.empty and np.isfinite(stood_all[metric]).any():
         finite = stood_all[metric][np.isfinite(stood_all[metric])]
@@ -139,14 +150,14 @@ def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path
     image = None
     for ax, variant in zip(axes[0], variants):
         sub = frame[frame["variant"] == variant]
-        ok = sub[sub["error"] == ""]
-        fell = ok["fell"].astype(bool)
+        ok = sub[sub["error"] == ""].sort_values(x)
+        fell = _fell(ok)
         if y:
             full = len(sub) == sub[x].nunique() * sub[y].nunique()
             if metric and norm is not None:
                 shown = ok[~fell]
                 if full:
-                    xs, ys, m = _grid(sub.assign(_m=np.where(sub["fell"].astype(bool) | (sub["error"] != ""), np.nan,
+                    xs, ys, m = _grid(sub.assign(_m=np.where(_fell(sub) | (sub["error"] != ""), np.nan,
                                                               sub[metric])), x, y, "_m")
                     image = ax.pcolormesh(xs, ys, m, norm=norm, cmap="viridis", shading="nearest")
                 else:

@@ -46,15 +46,19 @@ def config_hash(config: str, seed: int) -> str:
 
 
 def _points(spec: SweepSpec) -> list[dict]:
-    if spec.grid:
-        names = [p.name for p in spec.grid]
-        return [dict(zip(names, combo)) for combo in itertools.product(*(p.values for p in spec.grid))]
+    """The grid's full factorial, times the random samples (uniform in [low, high], drawn with random.seed) when
+    there are random parameters."""
+    names = [p.name for p in spec.grid]
+    grid = [dict(zip(names, combo)) for combo in itertools.product(*(p.values for p in spec.grid))]
+    params = spec.random.parameters
+    if not params:
+        return grid
     import numpy as np
 
     rng = np.random.default_rng(spec.random.seed)
-    params = spec.random.parameters
     draws = rng.uniform([p.low for p in params], [p.high for p in params], (spec.random.samples, len(params)))
-    return [{p.name: float(v) for p, v in zip(params, row)} for row in draws]
+    samples = [{p.name: float(v) for p, v in zip(params, row)} for row in draws]
+    return [{**g, **r} for g in grid for r in samples]
 
 
 def _value_text(value) -> str:
@@ -91,6 +95,8 @@ def expand(spec: SweepSpec, spec_dir: str | Path | None = None) -> list[Run]:
             except ConfigError as e:
                 raise ConfigError(f"{where}: {e}") from e
             config = dump_scenario(cfg)
-            seed = spec.random.seed + index
+            # the study's seed: a run's hash depends on its config alone, so editing the spec (a grid value, a
+            # variant) keeps every unchanged run's row
+            seed = spec.random.seed
             runs.append(Run(index, variant.name, dict(point), seed, config, config_hash(config, seed)))
     return runs

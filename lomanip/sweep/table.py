@@ -6,7 +6,7 @@ unlike CSV it keeps the types, and unlike one growing file it is written whole a
 
 A study folder holds ``rows/<config_hash>.parquet``, one file per finished run written as it finishes (so an
 interrupted sweep keeps every run it finished), and ``results.parquet``, the table: one row per finished run of the
-spec, in the spec's run order, rewritten after each finished run. The table depends only on the spec and the
+spec, in the spec's run order, rewritten as runs finish (at most every 2 s) and at the end. The table depends only on the spec and the
 simulations (not on the number of workers or the order runs finish), except its ``wall_time`` column, a
 measurement.
 """

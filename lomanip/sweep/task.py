@@ -38,11 +38,7 @@ def run_task(config: str, seed: int, metrics: tuple[str, ...], keep_dir: str | N
         row["fell"] = bool(values.get("fell", False))
         row["fall_time"] = _number(values.get("fall_time"))
         row["fall_reason"] = str(values.get("fall_reason") or "")
-        missing = [m for m in metrics if m not in values]
-        if missing:
-            available = sorted(k for k, v in values.items() if isinstance(v, (int, float)))
-            row["error"] = f"MetricError: no metric {missing} in this run's metrics; it has {available}"
-        for m in metrics:
+        for m in metrics:  # a metric this run does not have (a window it did not reach) stays NaN
             if m in values:
                 row[m] = _number(values[m])
     except Exception as e:  # noqa: BLE001 -- a run's failure is data: recorded in its row, the sweep goes on

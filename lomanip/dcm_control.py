@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from lomanip.dynamics import GRAVITY, lipm_com_acceleration
+from lomanip.dynamics import GRAVITY
 
 
 def low_pass_gain(dt: float, period: float) -> float:
@@ -44,6 +44,14 @@ def low_pass_step(y: np.ndarray, x: np.ndarray, dt: float, period: float) -> np.
     if period <= 0.0:
         return np.array(x, dtype=float, copy=True)
     return y + low_pass_gain(dt, period) * (x - y)
+
+
+def low_pass_floats(y, x, gain: float) -> list:
+    """``low_pass_step`` in float arithmetic for one tick's few values: y + gain (x - y), with ``gain`` from
+    ``low_pass_gain`` (1: T = 0, x passes through as it is)."""
+    if gain >= 1.0:
+        return list(x)
+    return [a + gain * (b - a) for a, b in zip(y, x)]
 
 
 def feedback_gains(k_p: float, k_i: float, k_d: float, kappa: float, scale_by_kappa: bool = True):
@@ -108,12 +116,9 @@ def net_foot_wrench(mass: float, com, com_acc, hands, gravity: float = GRAVITY) 
     return (nx, ny, nz), (fx, fy, fz)
 
 
-def realised_com_acc(
-    com: np.ndarray, zmp_c: np.ndarray, kappa_a: float, gamma_a: np.ndarray, omega: float
-) -> np.ndarray:
+def realised_com_acc(com, zmp_c, kappa_a: float, gamma_a, omega: float) -> tuple[float, float, float]:
     """The CoM acceleration (4) the robot gets at its measured state when its foot ZMP is z^c and the hands apply the
     measured wrenches (kappa^a, gamma^a): the acceleration (28) is evaluated with, so that the net wrench's CoP is
-    exactly z^c."""
-    acc = np.zeros(3)
-    acc[:2] = lipm_com_acceleration(com[:2], zmp_c, kappa_a, gamma_a, omega)
-    return acc
+    exactly z^c. ``com`` (its x, y used), ``zmp_c``, ``gamma_a``: sequences of floats; 3 floats, z = 0."""
+    return (com_acc_command(com[0], zmp_c[0], kappa_a, gamma_a[0], omega),
+            com_acc_command(com[1], zmp_c[1], kappa_a, gamma_a[1], omega), 0.0)

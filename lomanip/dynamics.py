@@ -168,6 +168,12 @@ def pack_hand_wrenches(positions: np.ndarray, moments: np.ndarray, forces: np.nd
     return np.concatenate([positions, moments, forces], axis=1).ravel()
 
 
+def hand_wrench_triples(values) -> list[tuple]:
+    """``unpack_hand_wrenches`` for a list of floats: [(position, moment, force), ...] per hand, each a list of 3."""
+    w = HAND_WRENCH_WIDTH
+    return [(values[i : i + 3], values[i + 3 : i + 6], values[i + 6 : i + 9]) for i in range(0, len(values), w)]
+
+
 def unpack_hand_wrenches(vec: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inverse of pack_hand_wrenches: (positions, moments, forces), each (H, 3) views."""
     v = np.asarray(vec).reshape(-1, HAND_WRENCH_WIDTH)

@@ -37,6 +37,11 @@ def cross3(a, b) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+def cross_floats(a, b) -> tuple:
+    """``cross3`` in float arithmetic: a x b of two 3-sequences of floats, as a tuple."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
 def skew(v) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -52,14 +57,20 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     return np.array(angles_of_entries(r00, r10, r20, r21, r22))
 
 
+def quaternion_rows(w: float, x: float, y: float, z: float) -> tuple:
+    """Rows of the rotation matrix of the unit quaternion (w, x, y, z), as tuples of floats."""
+    return ((1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+            (2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
+            (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)))
+
+
 def rpy_from_quaternion(q) -> np.ndarray:
     """(roll, pitch, yaw) of the rotation of quaternion q = (w, x, y, z) (normalised here), as ``rpy_from_rotation``
-    of its matrix (only the five entries the angles need are formed)."""
+    of its matrix."""
     w, x, y, z = np.asarray(q, dtype=float).tolist()
     n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w * n, x * n, y * n, z * n
-    return np.array(angles_of_entries(1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y),
-                              2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)))
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = quaternion_rows(w * n, x * n, y * n, z * n)
+    return np.array(angles_of_entries(r00, r10, r20, r21, r22))
 
 
 def log_entries(r00, r01, r02, r10, r11, r12, r20, r21, r22) -> tuple:

@@ -96,3 +96,19 @@ def test_bad_inputs():
         ExternalWrench([0.0, 1.0], [0, 0, 0], [0, 0, 0])
     with pytest.raises(ValueError, match="CoM height"):
         dyn.omega(0.0, 0.1)
+
+
+def test_the_float_kernels_of_3d_3f_and_the_hand_layout_are_the_array_forms():
+    """One tick's float forms (the estimator's and the stabilizer's hot path) give the vectorised forms' values."""
+    from lomanip.dynamics import (hand_wrench_triples, pack_hand_wrenches, unpack_hand_wrenches,
+                                  zmp_scale_offset_arrays, zmp_scale_offset_floats)
+
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        p, n, f = rng.uniform(-1, 1, (2, 3)), rng.uniform(-5, 5, (2, 3)), rng.uniform(-80, 80, (2, 3))
+        packed = pack_hand_wrenches(p, n, f).tolist()
+        triples = hand_wrench_triples(packed)
+        for got, want in zip(zip(*triples), unpack_hand_wrenches(np.array(packed))):
+            np.testing.assert_array_equal(np.array(got), want)
+        kappa, gamma = zmp_scale_offset_arrays(62.0, p, f, n, 0.0, check=False)
+        np.testing.assert_allclose(zmp_scale_offset_floats(62.0, triples), [kappa, *gamma], rtol=1e-13, atol=1e-15)

@@ -227,7 +227,7 @@ def test_net_wrench_with_hand_forces_balances_newton_euler():
         n = rng.uniform(-5, 5, (2, 3))
         f = rng.uniform(-60, 60, (2, 3))
         w, kappa, gamma = net_wrench(zmp_c, com, p, n, f)
-        acc = dc.realised_com_acc(com, zmp_c, kappa, gamma, W)
+        acc = np.asarray(dc.realised_com_acc(com, zmp_c, kappa, gamma, W))
         # feet + hands reproduce m (ddc + g) ...
         total = w[3:] + f.sum(axis=0)
         np.testing.assert_allclose(total, M * (acc + [0, 0, GRAVITY]), rtol=1e-9, atol=1e-9)
@@ -254,8 +254,8 @@ def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
     w = sys.GetOutputPort("net_wrench").Eval(ctx)
     z_c = sys.GetOutputPort("zmp_command").Eval(ctx)
     np.testing.assert_allclose(wrench_zmp(w[:3], w[3:]), z_c, atol=1e-12)
-    np.testing.assert_allclose(w[3:] + f.sum(axis=0), M * (dc.realised_com_acc(
-        np.array(values["com"]), z_c, *zmp_scale_offset_arrays(M, p, f, np.zeros((2, 3)), 0.0), W) + [0, 0, GRAVITY]))
+    np.testing.assert_allclose(w[3:] + f.sum(axis=0), M * (np.asarray(dc.realised_com_acc(
+        np.array(values["com"]), z_c, *zmp_scale_offset_arrays(M, p, f, np.zeros((2, 3)), 0.0), W)) + [0, 0, GRAVITY]))
 
 
 def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():

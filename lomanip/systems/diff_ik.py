@@ -42,9 +42,10 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.config.controller import IkConfig
-from lomanip.dcm_control import low_pass_gain, rate_gain
+from lomanip.dcm_control import low_pass_floats, low_pass_gain, rate_gain
+from lomanip.dynamics import hand_wrench_triples
 from lomanip.robot import FEET, HANDS, Jvrc
-from lomanip.spatial import clamp, orientation_error_floats
+from lomanip.spatial import clamp, orientation_error_floats, quaternion_rows
 from lomanip.systems.bundle import declare_inputs
 
 INF = 1e30
@@ -267,10 +268,7 @@ class WholeBodyIK:
     @staticmethod
     def _base_rotation(q: np.ndarray) -> tuple:
         """Rows of the floating base's rotation matrix from its quaternion q[0:4] (w, x, y, z; unit)."""
-        w, x, y, z = q[:4].tolist()
-        return ((1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
-                (2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
-                (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)))
+        return quaternion_rows(*q[:4].tolist())
 
     def _solve_bounded(self, H, g, lo, hi, v0):
         self.osqp_calls += 1
@@ -378,8 +376,7 @@ class DifferentialIK(LeafSystem):
                 m = u[self._lay[f"{side}_sole_measured"]]
                 ox += m[0] - soles[i][0]
                 oy += m[1] - soles[i][1]
-        a = self._anchor_gain
-        return [delta[0] + a * (ox / n - delta[0]), delta[1] + a * (oy / n - delta[1]), delta[2] - a * delta[2]]
+        return low_pass_floats(delta, (ox / n, oy / n, 0.0), self._anchor_gain)
 
     def _update(self, context, discrete_state):
         lay, dt = self._lay, self._dt
@@ -434,8 +431,8 @@ class DifferentialIK(LeafSystem):
         under gravity, the QP's foot wrenches (feet in contact) and the measured hand wrenches."""
         lay = self._lay
         feet = [w for i, side in enumerate(FEET) for w in (u[lay[f"{side}_foot_wrench"]] if contact[i] else _ZERO6)]
-        h = u[lay["hand_wrenches"]]
-        return self.ik.static_torques(feet, h[3:9] + h[12:18])[self._v_index]
+        hands = [n + f for _, n, f in hand_wrench_triples(u[lay["hand_wrenches"]])]  # moment, force per hand
+        return self.ik.static_torques(feet, hands)[self._v_index]
 
     def _calc_desired(self, context, output):
         x = context.get_discrete_state(self._x).get_value()

@@ -22,7 +22,7 @@ from pydrake.systems.framework import LeafSystem
 
 from lomanip import dynamics
 from lomanip.robot import FEET, HANDS, Jvrc
-from lomanip.spatial import angles_of_entries
+from lomanip.spatial import angles_of_entries, cross_floats
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 
 LOADED = 10.0  # N: a foot carrying less is not used for the ZMP
@@ -44,6 +44,19 @@ SIZES = {
     "left_sole_pose": 6,
     "right_sole_pose": 6,
 }
+
+
+def _moment_about(reading, off) -> tuple:
+    """The moment of the wrench ``reading`` (torque, force about the sensor origin) about the point ``off``:
+    tau - off x f (floats)."""
+    cx, cy, cz = cross_floats(off, reading[3:])
+    return reading[0] - cx, reading[1] - cy, reading[2] - cz
+
+
+def _transform(r00, r01, r02, r10, r11, r12, r20, r21, r22, v, p=(0.0, 0.0, 0.0)) -> tuple:
+    """p + R v for R given by its entries (row-major) and 3-sequences v, p (floats)."""
+    return (p[0] + r00 * v[0] + r01 * v[1] + r02 * v[2], p[1] + r10 * v[0] + r11 * v[1] + r12 * v[2],
+            p[2] + r20 * v[0] + r21 * v[1] + r22 * v[2])
 
 
 class StateEstimator(LeafSystem):
@@ -86,24 +99,21 @@ class StateEstimator(LeafSystem):
         for i in range(2):
             (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
                 self._foot_frames[i].CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
-            tx, ty, tz, fx, fy, fz_i = ft[6 * i : 6 * i + 6]
-            ox, oy, oz = self._sole_offset[i]
-            # moment about the sole centre: tau - off x f
-            sx, sy, sz = tx - (oy * fz_i - oz * fy), ty - (oz * fx - ox * fz_i), tz - (ox * fy - oy * fx)
-            wrench_sole += (sx, sy, sz, fx, fy, fz_i)
-            qx = px + r00 * ox + r01 * oy + r02 * oz  # the sole centre in world
-            qy = py + r10 * ox + r11 * oy + r12 * oz
-            qz = pz + r20 * ox + r21 * oy + r22 * oz
+            R, p = (r00, r01, r02, r10, r11, r12, r20, r21, r22), (px, py, pz)
+            reading = ft[6 * i : 6 * i + 6]
+            off = self._sole_offset[i]
+            sx, sy, sz = _moment_about(reading, off)  # at the sole centre
+            fz_i = reading[5]
+            wrench_sole += (sx, sy, sz, *reading[3:])
+            qx, qy, qz = _transform(*R, off, p)  # the sole centre in world
             poses += (qx, qy, qz) + angles_of_entries(r00, r10, r20, r21, r22)
             fz.append(fz_i)
             if fz_i > LOADED:
-                lx, ly = -sy / fz_i, sx / fz_i  # the CoP in the sole frame
-                cops += (qx + r00 * lx + r01 * ly, qy + r10 * lx + r11 * ly)
-                wx, wy, wz = r00 * fx + r01 * fy + r02 * fz_i, r10 * fx + r11 * fy + r12 * fz_i, r20 * fx + r21 * fy + r22 * fz_i
+                cops += _transform(*R, (-sy / fz_i, sx / fz_i, 0.0), (qx, qy, qz))[:2]  # the CoP, from the sole frame
+                wx, wy, wz = _transform(*R, reading[3:])
                 # moment about the world origin: R tau + p x f_w
-                nx_ += r00 * tx + r01 * ty + r02 * tz + py * wz - pz * wy
-                ny_ += r10 * tx + r11 * ty + r12 * tz + pz * wx - px * wz
-                nz_ += r20 * tx + r21 * ty + r22 * tz + px * wy - py * wx
+                mx, my, mz = _transform(*R, reading[:3], cross_floats(p, (wx, wy, wz)))
+                nx_, ny_, nz_ = nx_ + mx, ny_ + my, nz_ + mz
                 fx_, fy_, fz_ = fx_ + wx, fy_ + wy, fz_ + wz
             else:
                 cops += (qx, qy)
@@ -113,15 +123,12 @@ class StateEstimator(LeafSystem):
         for i in range(2):
             (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
                 self._hand_frames[i].CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
-            tx, ty, tz, fx, fy, fz_i = ft[12 + 6 * i : 18 + 6 * i]
-            ox, oy, oz = self._grip_offset[i]
-            sx, sy, sz = tx - (oy * fz_i - oz * fy), ty - (oz * fx - ox * fz_i), tz - (ox * fy - oy * fx)
-            hands.append(((px + r00 * ox + r01 * oy + r02 * oz, py + r10 * ox + r11 * oy + r12 * oz,
-                           pz + r20 * ox + r21 * oy + r22 * oz),
-                          (r00 * sx + r01 * sy + r02 * sz, r10 * sx + r11 * sy + r12 * sz,
-                           r20 * sx + r21 * sy + r22 * sz),
-                          (r00 * fx + r01 * fy + r02 * fz_i, r10 * fx + r11 * fy + r12 * fz_i,
-                           r20 * fx + r21 * fy + r22 * fz_i)))
+            reading = ft[12 + 6 * i : 18 + 6 * i]
+            off = self._grip_offset[i]
+            R = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
+            hands.append((_transform(*R, off, (px, py, pz)),  # the gripper point
+                          _transform(*R, _moment_about(reading, off)),  # the moment about it
+                          _transform(*R, reading[3:])))  # the force
         kappa, gx, gy = dynamics.zmp_scale_offset_floats(self._mass, hands)  # (3d)-(3f)
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
             self._base_frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist())

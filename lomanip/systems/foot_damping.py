@@ -25,7 +25,7 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import FootDampingConfig
-from lomanip.dcm_control import decay_factor, low_pass_gain
+from lomanip.dcm_control import decay_factor, low_pass_floats, low_pass_gain
 from lomanip.spatial import angles_of_entries, rpy_entries
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 
@@ -107,12 +107,8 @@ class FootDampingControl(LeafSystem):
         u = self._inputs.Eval(context).tolist()
         contact = (u[24] > 0.5, u[25] > 0.5)
         desired, measured = u[26:38], u[38:50]
-        if self.cfg.wrench_filter_period > 0.0:  # the measured wrenches' low-pass, exact over the tick
-            a = self._a
-            filt = [y + a * (x - y) for y, x in zip(context.get_discrete_state(self._filt).get_value().tolist(),
-                                                    measured)]
-        else:
-            filt = measured
+        # the measured wrenches' low-pass, exact over the tick
+        filt = low_pass_floats(context.get_discrete_state(self._filt).get_value().tolist(), measured, self._a)
         corr, rate = damping_step(self.cfg, self._dt, context.get_discrete_state(self._corr).get_value().tolist(),
                                   contact, desired, filt)
         poses, vels = [], []

@@ -31,7 +31,7 @@ from pydrake.systems.primitives import Demultiplexer, DiscreteDerivative, Multip
 
 from lomanip import dcm_control as dc
 from lomanip.config.controller import StConfig
-from lomanip.dynamics import KAPPA_MIN, zmp_scale_offset_floats
+from lomanip.dynamics import KAPPA_MIN, hand_wrench_triples, zmp_scale_offset_floats
 from lomanip.spatial import clamp
 from lomanip.systems.bundle import BundleTaps, as_block, declare_bundle, declare_inputs
 from lomanip.systems.filters import DiscreteLowPass
@@ -53,7 +53,7 @@ class ForceErrorFilter(LeafSystem):
 
     def __init__(self, mass: float, dt: float, split_period: float, limit: float):
         super().__init__()
-        self._mass, self._dt, self._period, self._limit = mass, dt, split_period, limit
+        self._mass, self._dt, self._limit = mass, dt, limit
         self._a = dc.low_pass_gain(dt, split_period)
         _, self._inputs = declare_inputs(self, self.INPUTS)
         self._low = self.DeclareDiscreteState(2)
@@ -68,16 +68,12 @@ class ForceErrorFilter(LeafSystem):
 
     def _calc_bundle(self, context, output):
         u = self._inputs.Eval(context).tolist()
-        hands = ((u[0:3], u[3:6], u[6:9]), (u[9:12], u[12:15], u[15:18]))  # unpack_hand_wrenches
-        kappa, gx, gy = zmp_scale_offset_floats(self._mass, hands)  # (3d)-(3f)
+        kappa, gx, gy = zmp_scale_offset_floats(self._mass, hand_wrench_triples(u[0:18]))  # (3d)-(3f)
         gdx, gdy, kd, zdx, zdy = u[18:23]
         ke = kappa - kd
         ex, ey = gx - gdx - ke * zdx, gy - gdy - ke * zdy
-        if self._period > 0.0:  # the low-pass of the split (17), exact over the tick
-            lx, ly = context.get_discrete_state(self._low).get_value().tolist()
-            lx, ly = lx + self._a * (ex - lx), ly + self._a * (ey - ly)
-        else:
-            lx, ly = ex, ey
+        # the low-pass of the split (17), exact over the tick
+        lx, ly = dc.low_pass_floats(context.get_discrete_state(self._low).get_value().tolist(), (ex, ey), self._a)
         lim = self._limit
         output.get_mutable_value()[:] = (
             gx, gy, kappa, ex, ey,
@@ -190,11 +186,8 @@ class NetFootWrench(LeafSystem):
         u = self._inputs.Eval(context).tolist()
         zx, zy, cx, cy, cz = u[0:5]
         kappa, gx, gy = max(u[23], KAPPA_MIN), u[24], u[25]
-        w = self._omega
-        # the CoM acceleration (4) at the measured CoM with the measured wrenches (realised_com_acc)
-        acc = (dc.com_acc_command(cx, zx, kappa, gx, w), dc.com_acc_command(cy, zy, kappa, gy, w), 0.0)
-        hands = ((u[5:8], u[8:11], u[11:14]), (u[14:17], u[17:20], u[20:23]))  # unpack_hand_wrenches
-        n_o, force = dc.net_foot_wrench(self._mass, (cx, cy, cz), acc, hands)  # (28)
+        acc = dc.realised_com_acc((cx, cy), (zx, zy), kappa, (gx, gy), self._omega)  # (4) at the measured CoM
+        n_o, force = dc.net_foot_wrench(self._mass, (cx, cy, cz), acc, hand_wrench_triples(u[5:23]))  # (28)
         output.get_mutable_value()[:] = n_o + force
 
 

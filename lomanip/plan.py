@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lomanip.robot import resolve_robot_defaults
+
 from lomanip import dynamics
 from lomanip.config.plan import HandConfig, WrenchProfileConfig
 from lomanip.config.scenario import ScenarioConfig
@@ -175,7 +177,9 @@ class ReferencePlan:
     ) -> "ReferencePlan":
         """``hand_defaults``: hand -> world pose (6) at t = 0 used where a hand's position / rpy is not given (the
         robot's nominal gripper poses); without it such a hand must not be in contact. ``obj``: the manipulated
-        object, which gives the hands that hold it their poses and planned wrenches (and may give the footsteps)."""
+        object, which gives the hands that hold it their poses and planned wrenches (and may give the footsteps).
+        The robot-dependent fields ``cfg`` leaves null take the robot model's values first (in place)."""
+        resolve_robot_defaults(cfg)
         dt = cfg.pg.dt
         n_h = int(round(cfg.pg.horizon / dt))
         n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1

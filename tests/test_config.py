@@ -69,9 +69,9 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("plan: {footsteps: {num_steps: 1.5}}", r"^plan\.footsteps\.num_steps: expected an integer, got 1\.5"),
         ("plan: {footsteps: {steps: [{foot: left}, {foot: middle}]}}", r"plan\.footsteps\.steps\[1\]\.foot"),
         ("plan: {footsteps: {segments: [[0.1, 0, 0], [0.1, 0]]}}", r"plan\.footsteps\.segments\[1\]: must be 3 numbers"),
-        ("plan: {footsteps: {limits: {min_width: 0.3}}}", r"plan\.footsteps\.limits\.min_width: must be <= "
+        ("plan: {footsteps: {limits: {min_width: 0.3, nominal_width: 0.21}}}", r"plan\.footsteps\.limits\.min_width: must be <= "
                                                           r"nominal_width"),
-        ("plan: {footsteps: {zmp_inward_offset: 0.05}}", r"plan\.footsteps\.zmp_inward_offset: must be < "
+        ("plan: {footsteps: {zmp_inward_offset: 0.05}}\nrobot: {sole_half_width: 0.04}", r"plan\.footsteps\.zmp_inward_offset: must be < "
                                                          r"robot\.sole_half_width"),
         ("plan: {left_hand: {position: [0, 1]}}", r"plan\.left_hand\.position: must be a list of 3 numbers"),
         ("plan: {left_hand: {position: [0, 1, .inf]}}", r"plan\.left_hand\.position\[2\]: must be a finite number"),
@@ -97,7 +97,7 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("object: {model: ../models/cart}", r"object\.model: must name a model file in models/"),
         ("object: {actual: {friction: 2.5}}", r"object\.actual\.friction: must be a finite number in \[0, 2\]"),
         ("plan: {left_hand: {frame: pelvis}}", r"plan\.left_hand\.frame: must be one of \['world', 'midpoint', 'object'\]"),
-        ("robot: {model: nobody}", r"robot\.model: must name a model file in models/"),
+        ("robot: {name: nobody}", r"robot\.name: must name a model file in models/"),
         ("pg: {horizon: 2.0, bogus: 1}", r"^pg\.bogus: unknown field; pg has \['dt'"),
         ("pg: {horizon: fast}", r"^pg\.horizon: expected a number, got 'fast'"),
         ("plan: {midpoint: 1}", r"^plan\.midpoint: expected a list of numbers, got 1"),
@@ -162,3 +162,19 @@ def test_bad_overrides_name_the_key(item, match):
     cfg = load_scenario(resolve_scenario_path("cart_pushing"))
     with pytest.raises(ConfigError, match=match):
         apply_overrides(cfg, [item])
+
+
+def test_robot_dependent_fields_take_the_robot_models_values_and_are_checked_then():
+    from lomanip.config import load_scenario
+    from lomanip.robot import load_robot_model, resolve_robot_defaults
+
+    cfg = load_scenario(data="description: x")
+    assert cfg.plan.com_height is None and cfg.robot.sole_half_width is None
+    resolve_robot_defaults(cfg)
+    stand = load_robot_model(cfg.robot.name).standing
+    assert cfg.plan.com_height == stand.com_height
+    assert cfg.plan.footsteps.limits.nominal_width == stand.feet_width
+    assert (cfg.robot.sole_half_length, cfg.robot.sole_half_width) == (stand.sole_half_length, stand.sole_half_width)
+    bad = load_scenario(data="plan: {footsteps: {zmp_inward_offset: 0.05}}")  # nothing to compare it with yet
+    with pytest.raises(ConfigError, match=r"plan\.footsteps\.zmp_inward_offset: must be < robot\.sole_half_width"):
+        resolve_robot_defaults(bad)

@@ -1,4 +1,5 @@
-"""The JVRC-1 model as the plant sees it: actuators, their effort limits and PD gains from the URDF and our overlay."""
+"""A robot model as the plant sees it: actuators, their effort limits and PD gains from the URDF and the model data;
+the nominal posture the IK solves from the data."""
 
 import math
 
@@ -14,7 +15,7 @@ def robot():
 
 def test_every_actuator_has_the_overlay_or_urdf_effort_limit(robot):
     plant, model = robot.plant, load_robot_model()
-    urdf = urdf_effort_limits()
+    urdf = urdf_effort_limits(model)
     assert len(robot.joint_names) == 32
     for i in plant.GetJointActuatorIndices():
         act = plant.get_joint_actuator(i)
@@ -29,8 +30,9 @@ def test_every_actuator_has_the_overlay_or_urdf_effort_limit(robot):
 def test_effort_limit_lookup_order():
     from lomanip.config import RobotModel
 
+    urdf = urdf_effort_limits(load_robot_model())
     m = RobotModel(effort_limits={"R_KNEE": 150.0})
-    assert effort_limit(m, "R_KNEE") == 150.0
-    assert effort_limit(m, "L_KNEE") == urdf_effort_limits()["L_KNEE"]
-    assert effort_limit(RobotModel(effort_limits={"default": 50.0}), "L_KNEE") == 50.0
-    assert effort_limit(RobotModel(), "NOT_A_JOINT") == math.inf
+    assert effort_limit(m, "R_KNEE", urdf) == 150.0
+    assert effort_limit(m, "L_KNEE", urdf) == urdf["L_KNEE"]
+    assert effort_limit(RobotModel(effort_limits={"default": 50.0}), "L_KNEE", urdf) == 50.0
+    assert effort_limit(RobotModel(), "NOT_A_JOINT", urdf) == math.inf

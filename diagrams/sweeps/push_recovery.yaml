@@ -3,7 +3,7 @@ scenario: step_in_place
 duration: 8.0
 # direction 0 deg pushes forward (+x), 90 deg to the robot's left
 set:
-  - "sim.loads=[{body: PELVIS_S, point: [0.0, 0.0, 0.0], profile: {levels: [{time: 3.0, ramp: 0.0, force: [0.0, 0.0, 0.0]}, {time: 3.1, ramp: 0.0, force: [0.0, 0.0, 0.0]}]}}]"
+  - "sim.loads=[{body: '', point: [0.0, 0.0, 0.0], profile: {levels: [{time: 3.0, ramp: 0.0, force: [0.0, 0.0, 0.0]}, {time: 3.1, ramp: 0.0, force: [0.0, 0.0, 0.0]}]}}]"
 variants:
   - {name: full}
 grid:

@@ -2,7 +2,8 @@
 (Each object kind declares the schema of its own model file: lomanip.objects.)"""
 
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -13,13 +14,14 @@ from lomanip.config.schema import Section, join, mapping, model_name, num, requi
 
 @dataclass
 class RobotConfig(Section):
-    """Robot parameters the controller needs. ``mass`` 0 means: from the model."""
+    """Which robot (``name``: models/<name>.yaml) and what the controller assumes of it. ``mass`` 0 and a null CoP
+    region mean: the robot model's."""
 
-    model: str = model_name("jvrc1", lambda: MODELS_DIR)  # models/<model>.yaml
+    name: str = model_name("", lambda: MODELS_DIR, optional=True)  # models/<name>.yaml; "": the default robot
     mass: float = num(0.0, 0.0, 1000.0, "kg")
-    # CoP region of each sole, about the sole frame (mc_rtc's JVRC-1 values)
-    sole_half_length: float = num(0.10, 0.0, 0.5, "m", lo_open=True)
-    sole_half_width: float = num(0.04, 0.0, 0.5, "m", lo_open=True)
+    # CoP region of each sole, about the sole frame; null: the robot model's
+    sole_half_length: Optional[float] = num(None, 0.0, 0.5, "m", lo_open=True, optional=True)
+    sole_half_width: Optional[float] = num(None, 0.0, 0.5, "m", lo_open=True, optional=True)
 
     def check(self, path: str) -> None:
         require(self.mass == 0.0 or self.mass >= 1.0, f"{path}.mass", "must be 0 (from the model) or in [1, 1000] kg",
@@ -27,16 +29,63 @@ class RobotConfig(Section):
 
 
 @dataclass
-class FootModel(Section):
+class SensorLinkModel(Section):
+    """``body`` is the sensor link: the massless child of a weld whose reaction is the F/T reading. With ``parent``
+    set, the loader adds that link, welded to the URDF link ``parent`` at ``xyz`` / ``rpy_deg`` (a robot without F/T
+    sensors there); otherwise the URDF has it."""
+
     body: str = ""
+    parent: str = ""
+    xyz: list[float] = vector([0.0, 0.0, 0.0], -1.0, 1.0, "m")
+    rpy_deg: list[float] = vector([0.0, 0.0, 0.0], -360.0, 360.0, "deg")
+
+
+@dataclass
+class FootModel(SensorLinkModel):
+    """A foot: its sensor link (at the ankle) and the sole frame on it."""
+
     sole_offset: list[float] = vector([0.0, 0.0, 0.0], -1.0, 1.0, "m")
 
 
 @dataclass
-class HandModel(Section):
-    body: str = ""
+class HandModel(SensorLinkModel):
+    """A hand: its sensor link and the gripper frame on it (where hand loads act and hand tasks are given)."""
+
     gripper_offset: list[float] = vector([0.0, 0.0, 0.0], -1.0, 1.0, "m")
     gripper_rpy_deg: list[float] = vector([0.0, 0.0, 0.0], -360.0, 360.0, "deg")
+
+
+@dataclass
+class UrdfSource(Section):
+    """Where the robot's URDF comes from: a file of an installed Python distribution (never copied into this
+    repository), ``path`` relative to the distribution's root. ``extra``: the lomanip install extra that brings it
+    (``pip install 'lomanip[EXTRA]'``), "" when lomanip's own dependencies do."""
+
+    distribution: str = ""
+    path: str = ""
+    extra: str = ""
+
+    def check(self, path: str) -> None:
+        require(bool(self.distribution) and bool(self.path), path, "must give the distribution and the path",
+                [self.distribution, self.path])
+
+
+@dataclass
+class StandingModel(Section):
+    """How the robot stands and steps: the CoM height of the nominal posture (the LIPM's), the feet centres' distance,
+    the closest the feet may come, the CoP region of each sole about its frame and the planned ZMP's inward offset in
+    single support."""
+
+    com_height: float = num(0.825, 0.1, 3.0, "m")
+    feet_width: float = num(0.21, 0.0, 1.0, "m", lo_open=True)
+    min_feet_width: float = num(0.15, 0.0, 1.0, "m", lo_open=True)
+    sole_half_length: float = num(0.10, 0.0, 0.5, "m", lo_open=True)
+    sole_half_width: float = num(0.04, 0.0, 0.5, "m", lo_open=True)
+    zmp_inward_offset: float = num(0.02, 0.0, 0.1, "m")  # the single-support ZMP's offset towards the other foot
+
+    def check(self, path: str) -> None:
+        require(self.zmp_inward_offset < self.sole_half_width, join(path, "zmp_inward_offset"),
+                f"must be < sole_half_width = {self.sole_half_width:g} m", self.zmp_inward_offset)
 
 
 @dataclass
@@ -49,13 +98,18 @@ class ZmpLagPoint(Section):
 
 @dataclass
 class RobotModel(Section):
-    """models/jvrc1.yaml: what we add to the robot's URDF (sole frames and contact points, sensor and gripper frames,
-    PD gains, effort limits, the nominal posture)."""
+    """models/<robot>.yaml: everything robot-specific. The URDF's source and how it is edited for Drake (every visual
+    and collision geometry is dropped: the soles get ours), the floating base and the torso links, the sensor links
+    and the sole and gripper frames on them, sole contact points, PD gains, effort limits, how it stands, the nominal
+    posture's seed (the joints in ``solve_joints`` are then solved by the whole-body IK for the feet flat and the CoM
+    over their midpoint) and the ZMP lag of (15) per controller period."""
 
     description: str = ""
-    weld_fingers: bool = True
-    floating_base: str = "PELVIS_S"
-    torso: str = "WAIST_R_S"
+    urdf: UrdfSource = field(default_factory=UrdfSource)
+    drop_links: list[str] = sections(max_items=100)  # URDF links removed (with the joints to them)
+    weld_joints: list[str] = sections(max_items=100)  # substrings: every joint whose name has one becomes fixed
+    floating_base: str = ""
+    torso: str = ""
     feet: dict[str, FootModel] = sections(dict, max_items=2)
     sole_contact_points: list[list[float]] = rows([], 2, -1.0, 1.0, "m", min_rows=3, max_rows=100)  # x, y in the sole
     sole_sphere_radius: float = num(0.01, 0.0, 0.1, "m", lo_open=True)
@@ -64,7 +118,11 @@ class RobotModel(Section):
     pd_gains: dict[str, list[float]] = mapping(vector([0.0, 0.0], 0.0, 1.0e6))  # joint-name pattern: [kp, kd]
     # actuator effort limits [N m]: each joint's URDF <limit effort>, unless named here ("default": all the others)
     effort_limits: dict[str, float] = mapping(num(0.0, 0.0, 1.0e4, "N m", lo_open=True))
+    standing: StandingModel = field(default_factory=StandingModel)
+    # the nominal posture: these joint angles (0 for the others), then the joints whose names contain one of
+    # ``solve_joints`` (with the floating base) solved by the IK
     nominal_posture_deg: dict[str, float] = mapping(num(0.0, -360.0, 360.0, "deg"))
+    solve_joints: list[str] = sections(max_items=100)
     # rho of (15) per controller period, increasing periods; ``st.zmp_lag_rho: 0`` takes it from here at pg.dt
     zmp_lag: list[ZmpLagPoint] = sections(max_items=50)
 
@@ -79,6 +137,8 @@ class RobotModel(Section):
         periods = [p.period for p in self.zmp_lag]
         require(all(a < b for a, b in zip(periods, periods[1:])), join(path, "zmp_lag"),
                 "must list increasing periods", periods)
+        require(bool(self.floating_base), join(path, "floating_base"), "must name the URDF's root link")
+        require(bool(self.torso), join(path, "torso"), "must name the link whose orientation the IK holds upright")
         for key in ("feet", "hands"):
             require(set(getattr(self, key)) == {"left", "right"}, join(path, key), "must name 'left' and 'right'",
                     sorted(getattr(self, key)))

@@ -82,10 +82,13 @@ class StepLimitsConfig(Section):
     max_forward: float = num(0.15, 0.0, 1.0, "m", lo_open=True)
     max_lateral: float = num(0.10, 0.0, 1.0, "m", lo_open=True)
     max_yaw_deg: float = num(12.5, 0.0, 90.0, "deg", lo_open=True)
-    nominal_width: float = num(0.21, 0.0, 1.0, "m", lo_open=True)
-    min_width: float = num(0.15, 0.0, 1.0, "m", lo_open=True)
+    # null: the robot model's (standing.feet_width, standing.min_feet_width)
+    nominal_width: Optional[float] = num(None, 0.0, 1.0, "m", lo_open=True, optional=True)
+    min_width: Optional[float] = num(None, 0.0, 1.0, "m", lo_open=True, optional=True)
 
     def check(self, path: str) -> None:
+        if self.min_width is None or self.nominal_width is None:
+            return
         require(self.min_width <= self.nominal_width, f"{path}.min_width",
                 f"must be <= nominal_width = {self.nominal_width:g} m", self.min_width)
 
@@ -119,7 +122,7 @@ class FootstepsConfig(Section):
     segments: list[list[float]] = rows([], 3, (-100.0, -100.0, -360.0), (100.0, 100.0, 360.0), ("m", "m", "deg"),
                                        max_rows=1000)
     steps: list[FootstepEntryConfig] = sections(max_items=10_000)
-    zmp_inward_offset: float = num(0.02, 0.0, 0.1, "m")
+    zmp_inward_offset: Optional[float] = num(None, 0.0, 0.1, "m", optional=True)  # null: the robot model's
     limits: StepLimitsConfig = field(default_factory=StepLimitsConfig)
 
     def check(self, path: str) -> None:
@@ -130,9 +133,10 @@ class FootstepsConfig(Section):
 @dataclass
 class PlanConfig(Section):
     """``hand_force_scale`` multiplies every hand wrench profile (reference and disturbance): the test cases use forces
-    scaled to JVRC-1's weight; 1/0.6 gives the paper's magnitudes."""
+    scaled to the default robot's weight (the paper's x 0.6); 1/0.6 gives the paper's magnitudes. ``com_height`` null: the robot model's
+    (standing.com_height, the nominal posture's)."""
 
-    com_height: float = num(0.825, 0.1, 3.0, "m")
+    com_height: Optional[float] = num(None, 0.1, 3.0, "m", optional=True)
     hand_force_scale: float = num(1.0, 0.0, 100.0)
     # initial feet midpoint x, y, yaw_deg
     midpoint: list[float] = vector([0.0, 0.0, 0.0], (-X_MAX, -X_MAX, -360.0), (X_MAX, X_MAX, 360.0),

@@ -71,6 +71,8 @@ class ScenarioConfig(Section):
                 f"must be <= {MAX_PLANT_STEPS} plant steps = {MAX_PLANT_STEPS * h:g} s at sim.time_step = {h:g} s",
                 self.duration)
         fs = self.plan.footsteps
+        if self.robot.sole_half_width is None or fs.zmp_inward_offset is None:
+            return  # checked again once the robot model's is in (diagram.setup.resolve_robot_defaults)
         require(fs.zmp_inward_offset < self.robot.sole_half_width, "plan.footsteps.zmp_inward_offset",
                 f"must be < robot.sole_half_width = {self.robot.sole_half_width:g} m", fs.zmp_inward_offset)
 
@@ -82,8 +84,52 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
 
 # ---------------------------------------------------------------------------------------------------- loading
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> ScenarioConfig:
-    """Load and validate a scenario from a YAML file (or a YAML string)."""
-    return load_typed(ScenarioConfig, path, data)
+    """Load and validate a scenario from a YAML file (or a YAML string). A top-level ``base: NAME`` makes it extend
+    the scenario NAME (a name in diagrams/ or a path): the base's fields, with this file's on top (mappings merged
+    key by key, any other value replaced)."""
+    raw = _raw_mapping(path, data)
+    if raw is None or "base" not in raw:
+        return load_typed(ScenarioConfig, path, data)
+    import yaml
+
+    merged = _with_bases(raw, str(path) if path is not None else "<data>", [])
+    return load_typed(ScenarioConfig, data=yaml.safe_dump(merged, sort_keys=False),
+                      name=str(path) if path is not None else None)
+
+
+def _raw_mapping(path, data):
+    """The file's top-level mapping, or None when it is not one (load_typed then reports what is wrong)."""
+    import yaml
+
+    try:
+        text = Path(path).read_text(encoding="utf-8") if path is not None else data
+        out = yaml.safe_load(text)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None
+    return out if isinstance(out, dict) else None
+
+
+def _with_bases(raw: dict, where: str, chain: list) -> dict:
+    base = raw.pop("base")
+    if not isinstance(base, str) or not base:
+        raise ConfigError(f"{where}: base: must name a scenario, got {base!r}")
+    base_path = resolve_scenario_path(base)
+    if base_path.resolve() in chain:
+        raise ConfigError(f"{where}: base: {base!r} extends itself (through {[p.stem for p in chain]})")
+    parent = _raw_mapping(base_path, None)
+    if parent is None:
+        load_typed(ScenarioConfig, base_path)  # raises naming what is wrong with the base
+        parent = {}
+    if "base" in parent:
+        parent = _with_bases(parent, str(base_path), chain + [base_path.resolve()])
+    return _merge(parent, raw)
+
+
+def _merge(under: dict, over: dict) -> dict:
+    out = dict(under)
+    for key, value in over.items():
+        out[key] = _merge(under[key], value) if isinstance(value, dict) and isinstance(under.get(key), dict) else value
+    return out
 
 
 def resolve_scenario_path(name_or_path: str) -> Path:

@@ -9,9 +9,10 @@ from lomanip.config.schema import Section, choice, num, sections, vector
 
 @dataclass
 class BodyLoadConfig(Section):
-    """An external wrench on a robot body (world frame, at ``point`` in the body frame), e.g. a push on the pelvis."""
+    """An external wrench on a robot body (world frame, at ``point`` in the body frame), e.g. a push on the pelvis;
+    ``body`` "": the floating base."""
 
-    body: str = "PELVIS_S"
+    body: str = ""
     point: list[float] = vector([0.0, 0.0, 0.0], -10.0, 10.0, "m")
     profile: WrenchProfileConfig = field(default_factory=WrenchProfileConfig)
 

@@ -9,6 +9,7 @@ from pydrake.systems.primitives import Multiplexer
 
 from lomanip.config.scenario import ScenarioConfig, dump_scenario
 from lomanip.logs import Log, versions
+from lomanip.robot import load_robot_model
 from lomanip.systems.bundle import as_block
 from lomanip.systems.logger import TickLogger
 
@@ -76,6 +77,6 @@ def run_meta(cfg: ScenarioConfig, kind: str) -> dict:
         "kind": kind,
         "description": cfg.description,
         "config": dump_scenario(cfg),
-        "versions": versions(),
+        "versions": versions(load_robot_model(cfg.robot.name).urdf.distribution),
         "sole": {"half_length": cfg.robot.sole_half_length, "half_width": cfg.robot.sole_half_width},
     }

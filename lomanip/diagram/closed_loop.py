@@ -273,10 +273,13 @@ def body_loads(cfg: ScenarioConfig, plant, robot) -> list:
     """(body, point, profile) of every external load the scenario applies to the robot's bodies."""
     out = []
     for i, load in enumerate(cfg.sim.loads):
-        if not plant.HasBodyNamed(load.body, robot.instance):
-            raise ConfigError(f"sim.loads[{i}].body: no body {load.body!r} in the robot")
-        out.append((plant.GetBodyByName(load.body, robot.instance), np.asarray(load.point, float),
-                    wrench_profile(load.profile)))
+        if not load.body:
+            body = robot.base_body
+        elif plant.HasBodyNamed(load.body, robot.instance):
+            body = plant.GetBodyByName(load.body, robot.instance)
+        else:
+            raise ConfigError(f"sim.loads[{i}].body: no body {load.body!r} in the robot (\"\": its floating base)")
+        out.append((body, np.asarray(load.point, float), wrench_profile(load.profile)))
     return out
 
 

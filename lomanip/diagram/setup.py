@@ -14,7 +14,8 @@ from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError, require
 from lomanip.objects import make_object
 from lomanip.plan import ObjectPlan, ReferencePlan, check_applied_hand_loads
-from lomanip.robot import FEET, HANDS, control_robot, load_robot_model, model_mass, nominal_configuration
+from lomanip.robot import (FEET, HANDS, control_robot, load_robot_model, nominal_configuration, resolve_robot_defaults,
+                           urdf_mass)
 from lomanip.spatial import rotation_rpy, rpy_from_rotation
 
 GRASP_IK_ITERATIONS = 600
@@ -23,14 +24,14 @@ GRASP_TOLERANCE = 2e-3  # m: a grasp point farther than this from its gripper af
 
 def scenario_mass(cfg: ScenarioConfig) -> float:
     """The mass the controller plans with: ``robot.mass``, or the model's."""
-    return cfg.robot.mass if cfg.robot.mass > 0.0 else model_mass()
+    return cfg.robot.mass if cfg.robot.mass > 0.0 else urdf_mass(load_robot_model(cfg.robot.name))
 
 
 @dataclass
 class ScenarioSetup:
     cfg: ScenarioConfig  # with the initial feet midpoint the object's plan starts from
     model: object  # RobotModel
-    ctrl: object  # Jvrc: the controller's kinematic model
+    ctrl: object  # lomanip.robot.Robot: the controller's kinematic model
     mass: float
     plan: ReferencePlan
     q0: np.ndarray  # initial configuration of the robot
@@ -50,7 +51,8 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     """Load the robot and the object, solve the initial posture and plan every reference. Everything that can make a
     plan impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out
     of reach) raises a ConfigError naming the YAML field here, before any plant is built."""
-    model = load_robot_model(cfg.robot.model)
+    model = load_robot_model(cfg.robot.name)
+    resolve_robot_defaults(cfg)
     resolve_zmp_lag(cfg, model)
     ctrl = control_robot(model)
     mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
@@ -80,7 +82,7 @@ def resolve_zmp_lag(cfg: ScenarioConfig, model) -> None:
     if cfg.st.zmp_lag_rho != 0.0:
         return
     require(bool(model.zmp_lag), "st.zmp_lag_rho",
-            f"must be set (in [1, 1e4] rad/s): robot model {cfg.robot.model!r} has no zmp_lag table", 0.0)
+            f"must be set (in [1, 1e4] rad/s): robot model {cfg.robot.name!r} has no zmp_lag table", 0.0)
     cfg.st.zmp_lag_rho = model.zmp_lag_rho(cfg.pg.dt)
 
 

@@ -13,14 +13,14 @@ from lomanip.config.scenario import ScenarioConfig
 from lomanip.diagram.setup import ScenarioSetup, scenario_setup
 from lomanip.objects.floor import (add_regions, add_terrain_piece, check_regions, contact_properties, region_friction,
                                    region_index, set_region_friction)
-from lomanip.robot import HANDS, add_floor, add_jvrc, floor_properties
+from lomanip.robot import HANDS, add_floor, add_robot, floor_properties
 
 
 @dataclass
 class World:
     plant: object
     scene_graph: object
-    robot: object  # Jvrc in the simulation plant
+    robot: object  # lomanip.robot.Robot in the simulation plant
     object: object = None  # lomanip.objects.PlantHandles of the manipulated object
     bushings: list = field(default_factory=list)
     regions: dict = field(default_factory=dict)  # floor region name -> GeometryId
@@ -38,7 +38,7 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
         ),
         builder,
     )
-    robot = add_jvrc(plant, setup.model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
+    robot = add_robot(plant, setup.model, contact=cfg.sim.contact, friction=cfg.sim.foot_friction,
                      stiffness=cfg.sim.foot_contact_stiffness, dissipation=cfg.sim.foot_contact_dissipation)
     hydroelastic = cfg.sim.contact == "hydroelastic"
     robot_floor = [add_floor(plant, cfg.sim.floor_friction, hydroelastic=hydroelastic)]

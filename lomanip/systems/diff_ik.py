@@ -44,7 +44,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from lomanip.config.controller import IkConfig
 from lomanip.dcm_control import low_pass_floats, low_pass_gain, rate_gain
 from lomanip.dynamics import hand_wrench_triples
-from lomanip.robot import FEET, HANDS, Jvrc
+from lomanip.robot import FEET, HANDS, Robot
 from lomanip.spatial import clamp, orientation_error_floats, quaternion_rows
 from lomanip.systems.bundle import declare_inputs
 
@@ -97,7 +97,7 @@ class IkTargets:
 
 
 class WholeBodyIK:
-    def __init__(self, robot: Jvrc, cfg: IkConfig, dt: float, q_nominal: np.ndarray, always_osqp: bool = False):
+    def __init__(self, robot: Robot, cfg: IkConfig, dt: float, q_nominal: np.ndarray, always_osqp: bool = False):
         self.robot, self.cfg, self.dt = robot, cfg, dt
         self.always_osqp = always_osqp
         plant = robot.plant
@@ -329,7 +329,7 @@ class DifferentialIK(LeafSystem):
         "contact_phase": 2, "left_foot_wrench": 6, "right_foot_wrench": 6, "hand_wrenches": 18,
     }
 
-    def __init__(self, robot: Jvrc, cfg: IkConfig, dt: float, q0: np.ndarray, q_nominal: np.ndarray,
+    def __init__(self, robot: Robot, cfg: IkConfig, dt: float, q0: np.ndarray, q_nominal: np.ndarray,
                  com0: np.ndarray):
         super().__init__()
         self.ik = WholeBodyIK(robot, cfg, dt, q_nominal)

@@ -21,7 +21,7 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem
 
 from lomanip import dynamics
-from lomanip.robot import FEET, HANDS, Jvrc
+from lomanip.robot import FEET, HANDS, Robot
 from lomanip.spatial import angles_of_entries, cross_floats
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 
@@ -65,7 +65,7 @@ class StateEstimator(LeafSystem):
               "right_sole_pose")
     LOGGED_FULL = ("com_vel", "left_cop", "right_cop", "kappa", "left_foot_wrench_sole", "right_foot_wrench_sole")
 
-    def __init__(self, robot: Jvrc, omega: float):
+    def __init__(self, robot: Robot, omega: float):
         super().__init__()
         self.robot = robot
         plant = robot.plant

@@ -19,6 +19,7 @@ from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import WrenchQpConfig
 from lomanip.config.models import RobotConfig
+from lomanip.robot import sole_region
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 from lomanip.wrench_distribution import WrenchDistributor
 
@@ -42,9 +43,8 @@ class WrenchDistributionQP(LeafSystem):
     def __init__(self, qp: WrenchQpConfig | None = None, robot: RobotConfig | None = None, ankle_offsets=None):
         """``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
         super().__init__()
-        robot = robot or RobotConfig()
-        self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width,
-                                             ankle_offsets=ankle_offsets)
+        half_length, half_width = sole_region(robot or RobotConfig())
+        self.distributor = WrenchDistributor(qp, half_length, half_width, ankle_offsets=ankle_offsets)
         _, self._inputs = declare_inputs(self, {"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6,
                                                 "contact_phase": 2})
         self._offsets, _ = declare_bundle(self, _SIZES, self._calc_bundle, {self.all_input_ports_ticket()})

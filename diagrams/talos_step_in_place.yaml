@@ -1,0 +1,3 @@
+base: step_in_place
+description: "PAL Talos steps in place for 20 s (0.8 s steps, double-support ratio 0.125)"
+robot: {name: talos}

@@ -48,6 +48,16 @@ def zmp_in_support_ratio(log: Log, points: np.ndarray, mask: np.ndarray | None =
     return inside / max(idx.size, 1)
 
 
+def torque_peaks(log: Log) -> dict[str, tuple[float, float]]:
+    """joint -> (largest |torque| the plant applied at the logged ticks [N m], its effort limit), for every actuator;
+    {} for a log without ``plant.actuation``."""
+    act = log.meta.get("actuators")
+    if act is None or "plant.actuation" not in log:
+        return {}
+    peaks = np.abs(log["plant.actuation"]).max(axis=0) if log.time.size else np.zeros(len(act["joints"]))
+    return {j: (float(p), float(lim)) for j, p, lim in zip(act["joints"], peaks, act["effort_limits"])}
+
+
 def foot_slip(log: Log, min_force: float = 50.0) -> float:
     """Largest horizontal drift of a foot during a stance (planned in contact and loaded) from where it was at the
     stance's start [m]."""
@@ -82,6 +92,13 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
     planned_base = log["pg.com"][-1, :2] + (R @ base_offset)[:2]
     yaw_err = math.degrees(math.atan2(math.sin(base[-1, 5] - final_midpoint[2]), math.cos(base[-1, 5] - final_midpoint[2])))
     wall = info.get("wall_time", float("nan"))
+    peaks = torque_peaks(log)
+    closest = max(peaks, key=lambda j: peaks[j][0] / peaks[j][1], default=None)
+    torque = {} if closest is None else {
+        # the joint whose torque came closest to its effort limit, and how close (1: at the limit)
+        "peak_torque_ratio": peaks[closest][0] / peaks[closest][1],
+        "peak_torque_joint": closest,
+    }
     return {
         "fell": bool(info.get("fell", False)),
         "fall_time": info.get("fall_time"),
@@ -100,11 +117,13 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         "final_base_error_m": float(np.linalg.norm(base[-1, :2] - planned_base)),
         "final_base_yaw_error_deg": abs(yaw_err),
         "foot_slip_m": foot_slip(log),
+        # the largest distance of the measured CoM from where it started (a standing robot's drift)
+        "com_drift_m": float(np.linalg.norm(log["est.com"] - log["est.com"][0], axis=1).max()),
         "qp_saturated_ratio": float(np.mean(log["qp.saturated"][:, 0] > 0.5)),
         "sim_time": float(info.get("sim_time", log.time[-1])),
         "wall_time": float(wall),
         "realtime_factor": float(info.get("sim_time", log.time[-1]) / wall) if wall and wall > 0 else float("nan"),
-    }
+    } | torque
 
 
 def fitted_amplitude(t: np.ndarray, y: np.ndarray, period: float) -> float:
@@ -230,7 +249,8 @@ def object_metrics(log: Log, held: tuple[str, ...] = ("left", "right")) -> dict:
     planned one ``ref.object_pose``:
 
     - ``object_final_error_m`` / ``object_final_yaw_error_deg``: the object at the end of the log against the plan
-      then; ``object_max_tilt_deg``;
+      then; ``object_max_error_m``: the largest horizontal distance from its planned position over the run;
+      ``object_max_tilt_deg``;
     - ``object_grasp_error_max_m`` / ``object_grasp_error_max_deg``: the largest deviation of the object's pose
       relative to the measured hands that hold it (``held``) from the planned relative pose (how far it slips or
       swings in the grasp; with one hand, relative to its position, the orientation against the plan's);
@@ -252,6 +272,7 @@ def object_metrics(log: Log, held: tuple[str, ...] = ("left", "right")) -> dict:
     angle = np.degrees(np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)))
     return {
         "object_final_error_m": float(np.linalg.norm(pose[-1, :2] - plan[-1, :2])),
+        "object_max_error_m": float(np.linalg.norm(pose[:, :2] - plan[:, :2], axis=1).max()),
         "object_final_yaw_error_deg": abs(yaw_err),
         "object_max_tilt_deg": float(tilt_deg(pose[:, 3:6]).max()),
         "object_grasp_error_max_m": float(dp.max()),

@@ -38,11 +38,17 @@ nominal_posture_deg:
   right_hip_pitch_joint: -20.0
   right_knee_joint: 40.0
   right_ankle_pitch_joint: -20.0
-  left_shoulder_pitch_joint: 10.0
-  left_shoulder_roll_joint: 15.0
-  left_elbow_joint: 60.0
+  left_shoulder_pitch_joint: 0.0
+  left_shoulder_roll_joint: 10.0
+  left_elbow_joint: 15.0
   left_wrist_roll_joint: 10.0
-  right_shoulder_pitch_joint: 10.0
-  right_shoulder_roll_joint: -15.0
-  right_elbow_joint: 60.0
+  right_shoulder_pitch_joint: 0.0
+  right_shoulder_roll_joint: -10.0
+  right_elbow_joint: 15.0
   right_wrist_roll_joint: -10.0
+# the ZMP lag rho of (15) per controller period (plant 1 ms), identified standing by scripts/identify_zmp_lag.py
+zmp_lag:
+  - {period: 0.001, rho: 44.5}
+  - {period: 0.002, rho: 51.9}
+  - {period: 0.004, rho: 67.6}
+  - {period: 0.005, rho: 79.0}

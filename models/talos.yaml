@@ -35,15 +35,16 @@ pd_gains:
 standing: {com_height: 0.87, feet_width: 0.2, min_feet_width: 0.16, sole_half_length: 0.09, sole_half_width: 0.05,
            zmp_inward_offset: 0.02}
 solve_joints: [leg_]
-# the seed: PAL's half-sitting (talos.srdf) in deg
+# the seed: PAL's half-sitting (talos.srdf) in deg, but the elbows bent 90 deg (forearms forward, as JVRC-1's: the hands
+# in front of the body, where the test cases and the cart hold them)
 nominal_posture_deg:
-  arm_left_1_joint: 14.81
+  arm_left_1_joint: 0.0
   arm_left_2_joint: 9.91
-  arm_left_4_joint: -30.1
+  arm_left_4_joint: -90.0
   arm_left_7_joint: 5.73
-  arm_right_1_joint: -14.81
+  arm_right_1_joint: 0.0
   arm_right_2_joint: -9.91
-  arm_right_4_joint: -30.1
+  arm_right_4_joint: -90.0
   arm_right_7_joint: 5.73
   leg_left_3_joint: -23.57
   leg_left_4_joint: 49.24
@@ -51,3 +52,9 @@ nominal_posture_deg:
   leg_right_3_joint: -23.57
   leg_right_4_joint: 49.24
   leg_right_5_joint: -25.67
+# the ZMP lag rho of (15) per controller period (plant 1 ms), identified standing by scripts/identify_zmp_lag.py
+# (at 4 and 5 ms the fit saturates in y, rho 5526 to 6908 rad/s, while x gives 357 to 700: longer periods take the
+# 2 ms value)
+zmp_lag:
+  - {period: 0.001, rho: 246.8}
+  - {period: 0.002, rho: 338.6}

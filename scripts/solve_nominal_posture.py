@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Solve JVRC-1's nominal half-sitting posture with the whole-body IK and print it for models/jvrc1.yaml.
+"""Print a robot's nominal posture as the whole-body IK solves it from models/<robot>.yaml (lomanip/posture.py): the
+``solve_joints`` (legs) and the floating base for the soles flat at y = +-standing.feet_width / 2 on z = 0 and the CoM
+at standing.com_height over their midpoint; the other joints at their seed. Every run solves it this way; this shows
+the result, the sole and CoM errors, and the grippers' nominal poses.
 
-Legs (and the floating base) are free; arms, waist, neck and hip yaw are pulled to the overlay's values; the targets
-are the soles flat at y = +-nominal_width/2 on z = 0 and the CoM at the plan's height over their midpoint.
-
-    python scripts/solve_nominal_posture.py [--com-height 0.825] [--width 0.21]
+    python scripts/solve_nominal_posture.py [--robot jvrc1]
 """
 
 import argparse
@@ -13,42 +13,33 @@ import sys
 
 import numpy as np
 
-from lomanip.config import IkConfig
-from lomanip.robot import control_robot, nominal_joint_positions
-from lomanip.systems.diff_ik import IkTargets, WholeBodyIK
+from lomanip.config import ConfigError
+from lomanip.robot import FEET, HANDS, control_robot, load_robot_model
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--com-height", type=float, default=0.825)
-    ap.add_argument("--width", type=float, default=0.21)
+    ap.add_argument("--robot", default="", help="models/<robot>.yaml (default: the default robot)")
     args = ap.parse_args(argv)
-    robot = control_robot()
+    try:
+        robot = control_robot(load_robot_model(args.robot))
+    except ConfigError as e:
+        print(f"solve_nominal_posture: {e}", file=sys.stderr)
+        return 2
     plant = robot.plant
-    q = plant.GetDefaultPositions().copy()
-    q[6] = 0.8
-    nominal = nominal_joint_positions(robot)
-    legs = [n for n in robot.joint_names if any(k in n for k in ("HIP_P", "HIP_R", "KNEE", "ANKLE"))]
-    for n in legs:  # start bent
-        q[plant.GetJointByName(n).position_start()] = {"HIP_P": -0.4, "KNEE": 0.8, "ANKLE_P": -0.4}.get(n[2:], 0.0)
-    for n, val in nominal.items():
-        if n not in legs:
-            q[plant.GetJointByName(n).position_start()] = val
-    ik = WholeBodyIK(robot, IkConfig(weight_posture=10.0, gain_com=50.0, gain_foot=50.0), 0.002, q)
-    w = args.width / 2
-    feet = np.array([[0, w, 0, 0, 0, 0], [0, -w, 0, 0, 0, 0]], float)
-    targets = IkTargets(np.array([0, 0, args.com_height]), np.zeros(3), feet, np.zeros((2, 6)), np.zeros((2, 6)),
-                        np.array([False, False]), 0.0)
-    for _ in range(3000):
-        ik.q_nominal = q.copy()
-        for n, val in nominal.items():
-            if n not in legs:
-                ik.q_nominal[plant.GetJointByName(n).position_start()] = val
-        q, _ = ik.step(q, targets)
-    ik.set_q(q)
-    print(f"# CoM {ik.com()}, soles {[ik.frame_pose(s)[0].round(6).tolist() for s in ('left_sole', 'right_sole')]}")
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, robot.q_nominal)
+    stand = robot.model.standing
+    print(f"# {robot.model.description}")
+    print(f"# CoM {np.round(plant.CalcCenterOfMassPositionInWorld(ctx), 6).tolist()} (target height "
+          f"{stand.com_height:g} m); base at {np.round(robot.q_nominal[4:7], 4).tolist()}")
+    for s in FEET:
+        print(f"# {s} sole {np.round(robot.sole_frames[s].CalcPoseInWorld(ctx).translation(), 6).tolist()}")
+    for s in HANDS:
+        print(f"# {s} gripper {np.round(robot.gripper_frames[s].CalcPoseInWorld(ctx).translation(), 4).tolist()}")
+    print("nominal posture (deg):")
     for n in robot.joint_names:
-        print(f"  {n}: {math.degrees(q[plant.GetJointByName(n).position_start()]):.2f}")
+        print(f"  {n}: {math.degrees(robot.q_nominal[plant.GetJointByName(n).position_start()]):.2f}")
     return 0
 
 

@@ -178,3 +178,44 @@ def test_robot_dependent_fields_take_the_robot_models_values_and_are_checked_the
     bad = load_scenario(data="plan: {footsteps: {zmp_inward_offset: 0.05}}")  # nothing to compare it with yet
     with pytest.raises(ConfigError, match=r"plan\.footsteps\.zmp_inward_offset: must be < robot\.sole_half_width"):
         resolve_robot_defaults(bad)
+
+
+def test_a_scenario_extends_its_base(tmp_path):
+    """``base: NAME``: the base's fields with the file's on top, mappings merged key by key, other values replaced."""
+    from lomanip.config import load_scenario
+
+    child = tmp_path / "child.yaml"
+    child.write_text("base: test_case_1\nrobot: {name: g1}\nplan: {hand_force_scale: 0.5, footsteps: {num_steps: 3}}\n")
+    cfg = load_scenario(child)
+    base = load_scenario(resolve_scenario_path("test_case_1"))
+    assert cfg.robot.name == "g1" and cfg.plan.hand_force_scale == 0.5
+    assert cfg.plan.footsteps.num_steps == 3
+    assert cfg.plan.footsteps.step_duration == base.plan.footsteps.step_duration  # merged, not replaced
+    assert cfg.plan.left_hand == base.plan.left_hand and cfg.analysis == base.analysis
+    grand = tmp_path / "grand.yaml"
+    grand.write_text(f"base: {child}\nduration: 5.0\n")
+    assert load_scenario(grand).robot.name == "g1" and load_scenario(grand).duration == 5.0
+    loop = tmp_path / "loop.yaml"
+    loop.write_text(f"base: {loop}\n")
+    with pytest.raises(ConfigError, match=r"base: .* extends itself"):
+        load_scenario(loop)
+    with pytest.raises(ConfigError, match=r"unknown scenario 'nope'"):
+        load_scenario(data="base: nope")
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("base: stand\nplan: {com_hieght: 0.7}\n")
+    with pytest.raises(ConfigError, match=r"typo\.yaml: plan\.com_hieght: unknown field"):
+        load_scenario(typo)
+
+
+def test_set_robot_name_moves_a_scenario_to_that_robot():
+    from lomanip.config import load_scenario
+    from lomanip.overrides import apply_overrides
+    from lomanip.robot import load_robot_model, resolve_robot_defaults
+
+    cfg = apply_overrides(load_scenario(resolve_scenario_path("step_in_place")), ["robot.name=g1"])
+    resolve_robot_defaults(cfg)
+    stand = load_robot_model("g1").standing
+    assert cfg.plan.com_height == stand.com_height != load_robot_model("jvrc1").standing.com_height
+    assert cfg.plan.footsteps.limits.nominal_width == stand.feet_width
+    assert cfg.plan.footsteps.zmp_inward_offset == stand.zmp_inward_offset
+    assert cfg.robot.sole_half_width == stand.sole_half_width

@@ -44,10 +44,15 @@ def logged_signals(system, full: bool) -> tuple[str, ...]:
     return tuple(getattr(system, "LOGGED", ())) + (tuple(getattr(system, "LOGGED_FULL", ())) if full else ())
 
 
-def add_logging(blocks: Blocks, period: float, full: bool = False, extra: dict | None = None) -> TickLogger:
-    """One TickLogger recording, at ``period``, every signal the blocks declare (``extra``: name -> more signals). The
-    signals reach it through one C++ Multiplexer, so a tick costs one Python input evaluation."""
+def add_logging(blocks: Blocks, period: float, full: bool = False, extra: dict | None = None,
+                ports: dict | None = None) -> TickLogger:
+    """One TickLogger recording, at ``period``, every signal the blocks declare (``extra``: name -> more signals;
+    ``ports``: channel name -> an output port of a system that is not a block, e.g. the plant's). The signals reach it
+    through one C++ Multiplexer, so a tick costs one Python input evaluation."""
     sizes, sources = {}, []
+    for key, port in (ports or {}).items():
+        sizes[key] = port.size()
+        sources.append(port)
     for name, system in blocks.systems.items():
         for signal in logged_signals(system, full) + tuple((extra or {}).get(name, ())):
             key = f"{name}.{signal}"
@@ -71,9 +76,15 @@ def collect_log(logger: TickLogger, meta: dict, context=None) -> Log:
     return Log(time=time, channels=channels, meta=meta)
 
 
-def run_meta(cfg: ScenarioConfig, kind: str) -> dict:
-    """What a log records besides its channels: the resolved config, versions, the sole CoP region."""
-    return {
+def run_meta(cfg: ScenarioConfig, kind: str, robot=None) -> dict:
+    """What a log records besides its channels: the resolved config, versions, the sole CoP region (and with
+    ``robot``, a lomanip.robot.Robot, its actuators' joints and effort limits, in the order of ``plant.actuation``)."""
+    extra = {} if robot is None else {"actuators": {
+        "joints": list(robot.joint_names),
+        "effort_limits": [robot.plant.get_joint_actuator(i).effort_limit()
+                          for i in robot.plant.GetJointActuatorIndices(robot.instance)],
+    }}
+    return extra | {
         "kind": kind,
         "description": cfg.description,
         "config": dump_scenario(cfg),

@@ -142,7 +142,7 @@ class ClosedLoop:
         bar.close(t_end, outcome)
         info = dict(fall, sim_time=t_end, wall_time=wall)
         logger_ctx = self.logger.GetMyContextFromRoot(root)
-        return collect_log(self.logger, run_meta(cfg, "closed_loop"), logger_ctx), info
+        return collect_log(self.logger, run_meta(cfg, "closed_loop", self.world.robot), logger_ctx), info
 
 
 def build_closed_loop(cfg: ScenarioConfig, zmp_offset=None) -> ClosedLoop:
@@ -161,7 +161,10 @@ def build_closed_loop(cfg: ScenarioConfig, zmp_offset=None) -> ClosedLoop:
         instance = world.object.instance
         blocks.add("object", ObjectObserver(world.plant.num_positions(instance), world.plant.num_velocities(instance)))
         builder.Connect(world.plant.get_state_output_port(world.object.instance), blocks.inp("object", "state"))
-    logger = add_logging(blocks, setup.cfg.pg.dt, full=setup.cfg.sim.log == "full")
+    # the joint torques the plant applied (feed-forward + its PD servos, within the effort limits), per actuator
+    actuation = world.plant.get_net_actuation_output_port(world.robot.instance)
+    logger = add_logging(blocks, setup.cfg.pg.dt, full=setup.cfg.sim.log == "full",
+                         ports={"plant.actuation": actuation})
     return ClosedLoop(setup.cfg, builder.Build(), world, setup, blocks.systems, logger, blocks.owners)
 
 

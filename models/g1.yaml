@@ -1,6 +1,6 @@
 # Unitree G1 (29 DOF, rev 1.0) from the installed `example-robot-data` package (pip install 'lomanip[robots]').
 # Frames are given in the URDF link frames; lengths in m, angles in deg.
-description: "Unitree G1 (33.3 kg, 29 DOF), F/T-less: massless sensor links added at the ankles and wrists"
+description: "Unitree G1 (33.3 kg, 29 actuated joints), F/T-less: massless sensor links added at the ankles and wrists"
 urdf:
   distribution: example-robot-data
   path: cmeel.prefix/share/example-robot-data/robots/g1_description/urdf/g1_29dof_rev_1_0.urdf

@@ -1,6 +1,6 @@
 # PAL Robotics Talos (full, v2) from the installed `example-robot-data` package (pip install 'lomanip[robots]').
 # Frames are given in the URDF link frames; lengths in m, angles in deg.
-description: "PAL Talos (93.3 kg, 32 actuated DOF), grippers welded, massless sensor links at the ankles and wrist F/T"
+description: "PAL Talos (93.3 kg, 30 actuated joints), grippers welded, massless sensor links at the ankles and wrist F/T"
 urdf:
   distribution: example-robot-data
   path: cmeel.prefix/share/example-robot-data/robots/talos_data/robots/talos_full_v2_box.urdf

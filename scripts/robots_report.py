@@ -91,7 +91,7 @@ def robot_section(robot: str, stems: list[str], out: Path) -> str:
         log = Log.load(run / "log.npz")
         n_joints = len(log.meta["actuators"]["joints"])
         cfg = load_scenario(run / "config.yaml")
-        rows.append(row(stem, m, cfg.plan.footsteps.kind == "none"))
+        rows.append(row(stem, m, cfg.plan.footsteps.kind == "none" and cfg.object.kind == "none"))
         if m["fell"]:
             binding = at_limits(log, m["fall_time"] - BEFORE_FALL, m["fall_time"])
             falls.append(f"- `{stem}` fell at {m['fall_time']:.2f} s ({m['fall_reason']}); at their effort limits in "

@@ -12,8 +12,6 @@ pytestmark = pytest.mark.slow
 def test_stand_10s(scenario_run):
     log, m = scenario_run("stand")
     check_stand(log, m)
-    com = log["est.com"]
-    assert np.linalg.norm(com[-1] - com[0]) <= m["com_drift_m"]
 
 
 def test_push_100N_for_0p1s_while_standing(scenario_run):

@@ -15,6 +15,7 @@ import typing
 
 from lomanip.config.scenario import ScenarioConfig, validate
 from lomanip.config.schema import ConfigError, unwrap_optional, type_name, typed_value
+from lomanip.robot import release_robot_defaults
 
 _TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
@@ -100,8 +101,10 @@ def _parse_value(key: str, text: str, t):
 def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConfig:
     """A copy of ``cfg`` with each ``key=value`` applied, then validated as a whole (so that fields that must agree,
     like pg.dt and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error names the
-    ``--set`` that gave the value."""
+    ``--set`` that gave the value. A new ``robot.name`` empties the fields that hold the previous robot's values
+    (``lomanip.robot.release_robot_defaults``), so that they take the new robot's."""
     out = copy.deepcopy(cfg)
+    old_robot = out.robot.name
     applied = []
     for item in assignments:
         if "=" not in item:
@@ -115,6 +118,17 @@ def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConf
         else:
             setattr(parent, name, value)
         applied.append((key, text))
+    if out.robot.name != old_robot:
+        # a config resolved for one robot (a run's config.yaml) moved to another: the old robot's values go
+        release_robot_defaults(out, old_robot)
+        for key, text in applied:  # ... but what was set here stays
+            if key != "robot.name":
+                parent, name, t = _locate(out, key)
+                value = _parse_value(key, text, t)
+                if isinstance(parent, list):
+                    parent[name] = value
+                else:
+                    setattr(parent, name, value)
     try:
         validate(out)
     except ConfigError as e:

@@ -34,26 +34,66 @@ DEFAULT_ROBOT = "jvrc1"  # the robot of a scenario whose robot.name is ""
 
 @functools.lru_cache(maxsize=None)
 def load_robot_model(name: str = "") -> RobotModel:
-    """models/<name>.yaml ("": the default robot's), validated (ConfigError naming the file and the field)."""
-    return load_model(RobotModel, name or DEFAULT_ROBOT)
+    """models/<name>.yaml ("": the default robot's), validated (ConfigError naming the file and the field); a model
+    file that is not a robot's (an object's: no ``urdf:``) is a ConfigError saying so."""
+    import yaml
+
+    from lomanip.config.paths import MODELS_DIR
+
+    name = name or DEFAULT_ROBOT
+    path = MODELS_DIR / f"{name}.yaml"
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        data = None  # load_model says what is wrong
+    if isinstance(data, dict) and "urdf" not in data:
+        raise ConfigError(f"{name!r} is not a robot model: models/{name}.yaml has no urdf section")
+    model = load_model(RobotModel, name)
+    model.source = f"models/{name}.yaml"  # for the messages of the URDF checks (not a field: not in the cache key)
+    return model
+
+
+def _robot_fields(cfg, stand) -> tuple:
+    """(section of ``cfg``, field, the robot model's value) of every scenario field a robot model fills."""
+    limits = cfg.plan.footsteps.limits
+    return ((cfg.plan, "com_height", stand.com_height),
+            (limits, "nominal_width", stand.feet_width),
+            (limits, "min_width", stand.min_feet_width),
+            (cfg.plan.footsteps, "zmp_inward_offset", stand.zmp_inward_offset),
+            (cfg.robot, "sole_half_length", stand.sole_half_length),
+            (cfg.robot, "sole_half_width", stand.sole_half_width),
+            (cfg.sim, "fall_height", stand.fall_height))
+
+
+def _scenario_robot(name: str) -> RobotModel:
+    try:
+        return load_robot_model(name)
+    except ConfigError as e:
+        raise ConfigError(f"robot.name: {e}") from None
 
 
 def resolve_robot_defaults(cfg) -> None:
     """The scenario's robot-dependent fields left empty take the robot model's values, in place: the robot's name
     ("": the default robot), and from its ``standing`` the CoM height, the step limits' feet widths, the ZMP's inward
-    offset and the soles' CoP region. The resolved config says which values the run used; it is validated again
-    (the rules between fields name them)."""
+    offset, the soles' CoP region and the fall height. The resolved config says which values the run used; it is
+    validated again (the rules between fields name them)."""
     cfg.robot.name = cfg.robot.name or DEFAULT_ROBOT
-    stand, limits = load_robot_model(cfg.robot.name).standing, cfg.plan.footsteps.limits
-    for section, name, value in ((cfg.plan, "com_height", stand.com_height),
-                                 (limits, "nominal_width", stand.feet_width),
-                                 (limits, "min_width", stand.min_feet_width),
-                                 (cfg.plan.footsteps, "zmp_inward_offset", stand.zmp_inward_offset),
-                                 (cfg.robot, "sole_half_length", stand.sole_half_length),
-                                 (cfg.robot, "sole_half_width", stand.sole_half_width)):
+    for section, name, value in _robot_fields(cfg, _scenario_robot(cfg.robot.name).standing):
         if getattr(section, name) is None:
             setattr(section, name, value)
     cfg.validate()
+
+
+def release_robot_defaults(cfg, old_name: str) -> None:
+    """Before ``cfg`` (resolved for the robot ``old_name``) moves to another robot: the fields that hold the old
+    robot model's values, and ``st.zmp_lag_rho`` if it is the old model's at ``pg.dt``, are emptied again, so that
+    they take the new robot's (a field set to anything else keeps its value)."""
+    old = _scenario_robot(old_name or DEFAULT_ROBOT)
+    for section, name, value in _robot_fields(cfg, old.standing):
+        if getattr(section, name) == value:
+            setattr(section, name, None)
+    if old.zmp_lag and cfg.st.zmp_lag_rho == old.zmp_lag_rho(cfg.pg.dt):
+        cfg.st.zmp_lag_rho = 0.0
 
 
 def sole_region(robot_cfg) -> tuple[float, float]:
@@ -68,7 +108,7 @@ def urdf_path(model: RobotModel) -> Path:
     import importlib.metadata
 
     src = model.urdf
-    install = f"pip install 'lomanip[{src.extra}]'" if src.extra else f"pip install {src.distribution}"
+    install = f"pip install -e '.[{src.extra}]'" if src.extra else f"pip install {src.distribution}"
     try:
         dist = importlib.metadata.distribution(src.distribution)
     except importlib.metadata.PackageNotFoundError:
@@ -110,13 +150,10 @@ def urdf_effort_limits(model: RobotModel) -> dict:
     return out
 
 
-def _joint_to(root, link: str):
-    return next((j for j in root.findall("joint") if j.find("child").get("link") == link), None)
-
-
 def robot_urdf_text(model: RobotModel) -> str:
-    """The robot's URDF edited for Drake (see the module docstring)."""
-    return _edited_urdf(load_robot_model_key(model))
+    """The robot's URDF edited for Drake (see the module docstring), its links and joints checked against the model
+    (ConfigError naming the model file and the field)."""
+    return _edited_urdf(load_robot_model_key(model), getattr(model, "source", "the robot model"))
 
 
 def load_robot_model_key(model: RobotModel) -> str:
@@ -127,10 +164,14 @@ def load_robot_model_key(model: RobotModel) -> str:
 
 
 @functools.lru_cache(maxsize=None)
-def _edited_urdf(model_yaml: str) -> str:
+def _edited_urdf(model_yaml: str, where: str) -> str:
     from pydrake.common.yaml import yaml_load_typed
 
     model = yaml_load_typed(schema=RobotModel, data=model_yaml)
+
+    def bad(field: str, what: str):
+        raise ConfigError(f"{where}: {field}: {what}")
+
     src = str(urdf_path(model))
     root = ET.fromstring(ET.tostring(_urdf_root(src)))
     links = {link.get("name"): link for link in root.findall("link")}
@@ -145,11 +186,15 @@ def _edited_urdf(model_yaml: str) -> str:
         el.attrib.pop("friction", None)  # Coulomb joint friction: MultibodyPlant has none (and warns)
     for name in model.drop_links:
         if name not in links:
-            raise ConfigError(f"drop_links: the URDF has no link {name!r}")
+            bad("drop_links", f"the URDF has no link {name!r}")
         root.remove(links.pop(name))
         for j in list(root.findall("joint")):
             if name in (j.find("parent").get("link"), j.find("child").get("link")):
                 root.remove(j)
+    joints = [j.get("name", "") for j in root.findall("joint")]
+    for i, key in enumerate(model.weld_joints):
+        if not any(key in j for j in joints):
+            bad(f"weld_joints[{i}]", f"{key!r} is in no joint's name")
     for j in root.findall("joint"):
         mimic = j.find("mimic")
         if any(k in j.get("name", "") for k in model.weld_joints):
@@ -158,15 +203,33 @@ def _edited_urdf(model_yaml: str) -> str:
                 for el in j.findall(tag):
                     j.remove(el)
         elif mimic is not None:
-            raise ConfigError(f"joint {j.get('name')!r} mimics another: name it in weld_joints")
-    for side, part in [(s, model.feet[s]) for s in FEET] + [(s, model.hands[s]) for s in HANDS]:
+            bad("weld_joints", f"joint {j.get('name')!r} mimics another: weld it (name a part of it here)")
+    children = {j.find("child").get("link") for j in root.findall("joint")}
+    roots = sorted(set(links) - children)
+    if model.floating_base not in links:
+        bad("floating_base", f"the URDF has no link {model.floating_base!r}")
+    if roots != [model.floating_base]:
+        bad("floating_base", f"must be the URDF's only root link once drop_links are removed; the roots are {roots}")
+    if model.torso not in links:
+        bad("torso", f"the URDF has no link {model.torso!r}")
+    movable = [j.get("name") for j in root.findall("joint") if j.get("type") not in ("fixed", "floating")]
+    for field, keys, exact in (("effort_limits", model.effort_limits, True),
+                               ("nominal_posture_deg", model.nominal_posture_deg, True),
+                               ("pd_gains", model.pd_gains, False), ("solve_joints", model.solve_joints, False)):
+        for key in keys:
+            if key != "default" and not any((key == j) if exact else (key in j) for j in movable):
+                what = f"{key!r} is no actuated joint" if exact else f"{key!r} is in no actuated joint's name"
+                bad(f"{field}.{key}" if isinstance(keys, dict) else field, what)
+    for part_name, part in [(f"feet.{s}", model.feet[s]) for s in FEET] + [(f"hands.{s}", model.hands[s]) for s in HANDS]:
         if not part.parent:
             if part.body not in links:
-                raise ConfigError(f"{side} sensor link {part.body!r}: no such URDF link (or set its parent)")
+                bad(f"{part_name}.body", f"the URDF has no link {part.body!r} (set parent to add it)")
             continue
         if part.parent not in links:
-            raise ConfigError(f"{side} sensor link {part.body!r}: no parent link {part.parent!r} in the URDF")
-        ET.SubElement(root, "link", name=part.body)
+            bad(f"{part_name}.parent", f"the URDF has no link {part.parent!r}")
+        if part.body in links:
+            bad(f"{part_name}.body", f"the URDF has a link {part.body!r} already: name the added sensor link anew")
+        links[part.body] = ET.SubElement(root, "link", name=part.body)
         joint = ET.SubElement(root, "joint", name=f"{part.body}_JOINT", type="fixed")
         rpy = " ".join(f"{math.radians(a):.12g}" for a in part.rpy_deg)
         ET.SubElement(joint, "origin", xyz=" ".join(f"{x:.12g}" for x in part.xyz), rpy=rpy)
@@ -192,10 +255,11 @@ def effort_limit(model: RobotModel, joint: str, urdf: dict | None = None) -> flo
 
 
 def pd_gains(model: RobotModel, joint: str) -> list[float]:
-    """[kp, kd] of ``joint``: the model's entry for the first key contained in the joint's name, else "default"."""
-    for key, gains in model.pd_gains.items():
-        if key != "default" and key in joint:
-            return gains
+    """[kp, kd] of ``joint``: the model's entry for the longest key contained in the joint's name (``arm_left_7``
+    before ``arm``, whatever their order in the file), else its "default"."""
+    keys = [k for k in model.pd_gains if k != "default" and k in joint]
+    if keys:
+        return model.pd_gains[max(keys, key=len)]
     return model.pd_gains.get("default", [1e4, 100.0])
 
 

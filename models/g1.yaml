@@ -29,7 +29,7 @@ pd_gains:
   elbow: [1500.0, 15.0]
   wrist_roll: [1000.0, 10.0]
 standing: {com_height: 0.62, feet_width: 0.22, min_feet_width: 0.16, sole_half_length: 0.07, sole_half_width: 0.022,
-           zmp_inward_offset: 0.01}
+           zmp_inward_offset: 0.01, fall_height: 0.45}   # the base (pelvis) stands at 0.688 m
 solve_joints: [hip, knee, ankle]
 nominal_posture_deg:
   left_hip_pitch_joint: -20.0

@@ -47,7 +47,8 @@ effort_limits:
   WAIST_P: 200.0
   WAIST_R: 200.0
 # CoP region: mc_rtc's JVRC-1 values
-standing: {com_height: 0.825, feet_width: 0.21, min_feet_width: 0.15, sole_half_length: 0.10, sole_half_width: 0.04}
+standing: {com_height: 0.825, feet_width: 0.21, min_feet_width: 0.15, sole_half_length: 0.10, sole_half_width: 0.04,
+           zmp_inward_offset: 0.02, fall_height: 0.5}   # the base (PELVIS_S) stands at 0.754 m
 # nominal half-sitting posture (deg): the seed; the legs are solved by the IK (lomanip/posture.py) for `standing`.
 # Arms: elbow yaw and wrist roll off zero, so that the 7-joint arm is not singular for the 6-D hand task (with both at
 # 0 the elbow-yaw and wrist-yaw axes are coaxial and the arm Jacobian has rank 5).

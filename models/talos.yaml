@@ -33,7 +33,7 @@ pd_gains:
   arm_right_7: [1000.0, 10.0]
   arm: [5000.0, 50.0]
 standing: {com_height: 0.87, feet_width: 0.2, min_feet_width: 0.16, sole_half_length: 0.09, sole_half_width: 0.05,
-           zmp_inward_offset: 0.02}
+           zmp_inward_offset: 0.02, fall_height: 0.65}   # the base (base_link) stands at 0.968 m
 solve_joints: [leg_]
 # the seed: PAL's half-sitting (talos.srdf) in deg, but the elbows bent 90 deg (forearms forward, as JVRC-1's: the hands
 # in front of the body, where the test cases and the cart hold them)

@@ -201,6 +201,15 @@ def test_a_scenario_extends_its_base(tmp_path):
         load_scenario(loop)
     with pytest.raises(ConfigError, match=r"unknown scenario 'nope'"):
         load_scenario(data="base: nope")
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "b.yaml").write_text("base: stand\nduration: 3.0\n")
+    (tmp_path / "sub" / "rel.yaml").write_text("base: b.yaml\nrobot: {name: talos}\n")  # beside the extending file
+    rel = load_scenario(tmp_path / "sub" / "rel.yaml")
+    assert (rel.duration, rel.robot.name) == (3.0, "talos")
+    (tmp_path / "sub" / "broken.yaml").write_text("base: stand\npg: {dt: 7}\n")
+    (tmp_path / "sub" / "on_broken.yaml").write_text("base: broken.yaml\n")
+    with pytest.raises(ConfigError, match=r"on_broken\.yaml: base: .*broken\.yaml: pg\.dt: must be"):
+        load_scenario(tmp_path / "sub" / "on_broken.yaml")
     typo = tmp_path / "typo.yaml"
     typo.write_text("base: stand\nplan: {com_hieght: 0.7}\n")
     with pytest.raises(ConfigError, match=r"typo\.yaml: plan\.com_hieght: unknown field"):

@@ -1,6 +1,7 @@
 """Robots as data: every robot model loads, its nominal posture is the IK's solution of its ``standing``, its sensor
 links are massless welds, and no file of the package outside the loader names a robot, a link or a joint."""
 
+import dataclasses
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -93,19 +94,82 @@ def test_no_file_of_the_package_outside_the_loader_names_a_robot_or_its_links_an
     assert not offenders, offenders
 
 
-def test_a_model_that_names_a_missing_link_or_package_says_so(tmp_path):
-    from pydrake.common.yaml import yaml_dump_typed
-
+@pytest.mark.parametrize("change, match", [
+    ({"drop_links": ["NO_SUCH_LINK"]}, r"drop_links: the URDF has no link 'NO_SUCH_LINK'"),
+    ({"drop_links": []}, r"floating_base: must be the URDF's only root link .* the roots are \['base_link'\]"),
+    ({"floating_base": "PELVIS"}, r"floating_base: the URDF has no link 'PELVIS'"),
+    ({"torso": "WAIST"}, r"torso: the URDF has no link 'WAIST'"),
+    ({"weld_joints": ["THUMB", "PINKY"]}, r"weld_joints\[1\]: 'PINKY' is in no joint's name"),
+    ({"weld_joints": []}, r"weld_joints: joint '.*' mimics another"),
+    ({"nominal_posture_deg": {"R_KNEEE": 10.0}}, r"nominal_posture_deg\.R_KNEEE: 'R_KNEEE' is no actuated joint"),
+    ({"effort_limits": {"R_KNEEE": 10.0}}, r"effort_limits\.R_KNEEE: 'R_KNEEE' is no actuated joint"),
+    ({"pd_gains": {"ELBOWW": [1.0, 1.0]}}, r"pd_gains\.ELBOWW: 'ELBOWW' is in no actuated joint's name"),
+    ({"solve_joints": ["LEG"]}, r"solve_joints: 'LEG' is in no actuated joint's name"),
+])
+def test_a_model_that_does_not_fit_its_urdf_is_one_line_naming_the_file_and_field(change, match):
     from lomanip.robot import robot_urdf_text
 
     model = load_robot_model("jvrc1")
-    bad = RobotModel(**{**model.__dict__, "drop_links": ["NO_SUCH_LINK"]})
-    with pytest.raises(ConfigError, match=r"drop_links: the URDF has no link 'NO_SUCH_LINK'"):
+    bad = dataclasses.replace(model, **change)
+    bad.source = "models/jvrc1.yaml"
+    with pytest.raises(ConfigError, match=r"^models/jvrc1\.yaml: " + match):
         robot_urdf_text(bad)
+
+
+def test_an_added_sensor_link_must_be_new_and_its_parent_must_exist():
+    from lomanip.config.models import FootModel
+    from lomanip.robot import robot_urdf_text
+
+    model = load_robot_model("jvrc1")
+    taken = FootModel(body="L_KNEE_S", parent="L_ANKLE_P_S", sole_offset=[0.0, 0.0, -0.1])
+    no_parent = FootModel(body="lomanip_foot", parent="L_FOOT", sole_offset=[0.0, 0.0, -0.1])
+    for foot, match in ((taken, r"feet\.left\.body: the URDF has a link 'L_KNEE_S' already"),
+                        (no_parent, r"feet\.left\.parent: the URDF has no link 'L_FOOT'")):
+        bad = dataclasses.replace(model, feet={**model.feet, "left": foot})
+        with pytest.raises(ConfigError, match=match):
+            robot_urdf_text(bad)
+
+
+def test_robot_name_must_name_a_robot_model():
+    from lomanip.config import load_scenario
+    from lomanip.robot import resolve_robot_defaults
+
+    with pytest.raises(ConfigError, match=r"^robot\.name: 'cart' is not a robot model: models/cart\.yaml has no urdf"):
+        resolve_robot_defaults(load_scenario(data="robot: {name: cart}"))
+
+
+def test_a_run_config_moved_to_another_robot_takes_that_robots_values():
+    """A resolved config (what a run writes to config.yaml) with --set robot.name=g1: the fields that hold JVRC-1's
+    values take G1's, the ZMP lag included; a field set on the same command line keeps its value."""
+    from lomanip.config import dump_scenario, load_scenario, resolve_scenario_path
+    from lomanip.diagram.setup import resolve_zmp_lag
+    from lomanip.overrides import apply_overrides
+    from lomanip.robot import resolve_robot_defaults
+
+    cfg = load_scenario(resolve_scenario_path("step_in_place"))
+    cfg.plan.footsteps.limits.max_forward = 0.12  # not a robot value: stays
+    resolve_robot_defaults(cfg)
+    resolve_zmp_lag(cfg, load_robot_model("jvrc1"))
+    saved = load_scenario(data=dump_scenario(cfg))
+    moved = apply_overrides(saved, ["robot.name=g1", "plan.com_height=0.6"])
+    resolve_robot_defaults(moved)
+    g1 = load_robot_model("g1")
+    assert moved.plan.com_height == 0.6
+    assert moved.plan.footsteps.limits.nominal_width == g1.standing.feet_width
+    assert moved.robot.sole_half_width == g1.standing.sole_half_width
+    assert moved.sim.fall_height == g1.standing.fall_height
+    assert moved.st.zmp_lag_rho == 0.0
+    assert moved.plan.footsteps.limits.max_forward == 0.12
+
+
+def test_a_model_that_names_a_missing_package_says_what_to_install():
+    from pydrake.common.yaml import yaml_dump_typed
+
+    model = load_robot_model("jvrc1")
     from lomanip.config.models import UrdfSource
 
-    absent = RobotModel(**{**model.__dict__, "urdf": UrdfSource("no-such-robot-description", "x.urdf", "robots")})
+    absent = dataclasses.replace(model, urdf=UrdfSource("no-such-robot-description", "x.urdf", "robots"))
     with pytest.raises(ConfigError, match=r"needs the Python package no-such-robot-description.*"
-                                          r"pip install 'lomanip\[robots\]'"):
+                                          r"pip install -e '\.\[robots\]'"):
         urdf_path(absent)
     assert yaml_dump_typed(absent)

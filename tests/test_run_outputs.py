@@ -26,7 +26,7 @@ def test_a_fall_on_the_first_tick_writes_log_metrics_and_figures(tmp_path):
     out = tmp_path / "fell"
     assert main(["run", "stand", "--set", "sim.fall_height=0.9", "--out", str(out), "--quiet"]) == 3
     m = json.loads((out / "metrics.json").read_text())
-    assert m["fell"] and m["fall_reason"] == "pelvis height" and m["fall_time"] <= 0.002 and not m["interrupted"]
+    assert m["fell"] and m["fall_reason"] == "base height" and m["fall_time"] <= 0.002 and not m["interrupted"]
     log = Log.load(out)
     assert log.time.size >= 1 and log.time[0] == 0.0
     assert RUN_FILES | {"overview.png"} <= {p.name for p in out.iterdir()}

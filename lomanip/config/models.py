@@ -73,17 +73,24 @@ class UrdfSource(Section):
 @dataclass
 class StandingModel(Section):
     """How the robot stands and steps: the CoM height of the nominal posture (the LIPM's), the feet centres' distance,
-    the closest the feet may come, the CoP region of each sole about its frame and the planned ZMP's inward offset in
-    single support."""
+    the closest the feet may come, the CoP region of each sole about its frame, the planned ZMP's inward offset in
+    single support, and the base height below which it has fallen. Each must be given (0: not set)."""
 
-    com_height: float = num(0.825, 0.1, 3.0, "m")
-    feet_width: float = num(0.21, 0.0, 1.0, "m", lo_open=True)
-    min_feet_width: float = num(0.15, 0.0, 1.0, "m", lo_open=True)
-    sole_half_length: float = num(0.10, 0.0, 0.5, "m", lo_open=True)
-    sole_half_width: float = num(0.04, 0.0, 0.5, "m", lo_open=True)
+    com_height: float = num(0.0, 0.0, 3.0, "m")
+    feet_width: float = num(0.0, 0.0, 1.0, "m")
+    min_feet_width: float = num(0.0, 0.0, 1.0, "m")
+    sole_half_length: float = num(0.0, 0.0, 0.5, "m")
+    sole_half_width: float = num(0.0, 0.0, 0.5, "m")
     zmp_inward_offset: float = num(0.02, 0.0, 0.1, "m")  # the single-support ZMP's offset towards the other foot
+    fall_height: float = num(0.0, 0.0, 3.0, "m")
 
     def check(self, path: str) -> None:
+        for name in ("com_height", "feet_width", "min_feet_width", "sole_half_length", "sole_half_width",
+                     "fall_height"):
+            require(getattr(self, name) > 0.0, join(path, name), "must be set (> 0): the robot's own", 0.0)
+        require(self.com_height >= 0.1, join(path, "com_height"), "must be >= 0.1 m", self.com_height)
+        require(self.min_feet_width <= self.feet_width, join(path, "min_feet_width"),
+                f"must be <= feet_width = {self.feet_width:g} m", self.min_feet_width)
         require(self.zmp_inward_offset < self.sole_half_width, join(path, "zmp_inward_offset"),
                 f"must be < sole_half_width = {self.sole_half_width:g} m", self.zmp_inward_offset)
 

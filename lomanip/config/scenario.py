@@ -72,7 +72,7 @@ class ScenarioConfig(Section):
                 self.duration)
         fs = self.plan.footsteps
         if self.robot.sole_half_width is None or fs.zmp_inward_offset is None:
-            return  # checked again once the robot model's is in (diagram.setup.resolve_robot_defaults)
+            return  # checked again once the robot model's is in (lomanip.robot.resolve_robot_defaults)
         require(fs.zmp_inward_offset < self.robot.sole_half_width, "plan.footsteps.zmp_inward_offset",
                 f"must be < robot.sole_half_width = {self.robot.sole_half_width:g} m", fs.zmp_inward_offset)
 
@@ -85,14 +85,14 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
 # ---------------------------------------------------------------------------------------------------- loading
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> ScenarioConfig:
     """Load and validate a scenario from a YAML file (or a YAML string). A top-level ``base: NAME`` makes it extend
-    the scenario NAME (a name in diagrams/ or a path): the base's fields, with this file's on top (mappings merged
-    key by key, any other value replaced)."""
+    the scenario NAME (a name in diagrams/, or a path, relative to the extending file's folder): the base's fields,
+    with this file's on top (mappings merged key by key, any other value replaced)."""
     raw = _raw_mapping(path, data)
     if raw is None or "base" not in raw:
         return load_typed(ScenarioConfig, path, data)
     import yaml
 
-    merged = _with_bases(raw, str(path) if path is not None else "<data>", [])
+    merged = _with_bases(raw, str(path) if path is not None else "the scenario", [])
     return load_typed(ScenarioConfig, data=yaml.safe_dump(merged, sort_keys=False),
                       name=str(path) if path is not None else None)
 
@@ -113,7 +113,12 @@ def _with_bases(raw: dict, where: str, chain: list) -> dict:
     base = raw.pop("base")
     if not isinstance(base, str) or not base:
         raise ConfigError(f"{where}: base: must name a scenario, got {base!r}")
-    base_path = resolve_scenario_path(base)
+    here = Path(where).parent if where != "the scenario" else Path.cwd()
+    try:
+        base_path = resolve_scenario_path(str(here / base) if (here / base).suffix in (".yaml", ".yml") and
+                                          (here / base).is_file() else base)
+    except ConfigError as e:
+        raise ConfigError(f"{where}: base: {e}") from None
     if base_path.resolve() in chain:
         raise ConfigError(f"{where}: base: {base!r} extends itself (through {[p.stem for p in chain]})")
     parent = _raw_mapping(base_path, None)
@@ -122,6 +127,12 @@ def _with_bases(raw: dict, where: str, chain: list) -> dict:
         parent = {}
     if "base" in parent:
         parent = _with_bases(parent, str(base_path), chain + [base_path.resolve()])
+    import yaml
+
+    try:  # a base must be a valid scenario by itself: its errors name its own file
+        load_typed(ScenarioConfig, data=yaml.safe_dump(parent, sort_keys=False), name=str(base_path))
+    except ConfigError as e:
+        raise ConfigError(f"{where}: base: {e}") from None
     return _merge(parent, raw)
 
 

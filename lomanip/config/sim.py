@@ -2,6 +2,7 @@
 
 
 from dataclasses import dataclass, field
+from typing import Optional
 
 from lomanip.config.plan import WrenchProfileConfig
 from lomanip.config.schema import Section, choice, num, sections, vector
@@ -30,7 +31,8 @@ class SimConfig(Section):
     foot_contact_stiffness: float = num(0.0, 0.0, 1.0e9, "N/m")  # per sole sphere (point contact); 0: Drake's default
     foot_contact_dissipation: float = num(0.0, 0.0, 1.0e4, "s/m")  # Hunt-Crossley; 0: Drake's default
     fall_tilt_deg: float = num(30.0, 0.0, 90.0, "deg", lo_open=True)
-    fall_height: float = num(0.5, 0.0, 3.0, "m", lo_open=True)
+    # the floating base below this height is a fall; null: the robot model's (standing.fall_height)
+    fall_height: Optional[float] = num(None, 0.0, 3.0, "m", lo_open=True, optional=True)
     touchdown_window: float = num(0.1, 0.0, 10.0, "s")  # a swing foot this close to its planned touchdown ...
     touchdown_force: float = num(30.0, 0.0, 1.0e4, "N")  # ... and loaded this much has landed
     loads: list[BodyLoadConfig] = sections(max_items=100)

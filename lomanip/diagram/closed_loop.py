@@ -78,7 +78,7 @@ class ClosedLoop:
 
     def simulate(self, duration: float | None = None, progress: bool | str | Progress = False,
                  stop=None) -> tuple[Log, dict]:
-        """Run until ``duration`` (default: the scenario's), a fall (base tilt > sim.fall_tilt_deg or pelvis below
+        """Run until ``duration`` (default: the scenario's), a fall (base tilt > sim.fall_tilt_deg or the floating base below
         sim.fall_height, checked from the first plant step on) or ``stop`` (a ``threading.Event``: set it, e.g. from
         a SIGINT handler, to end the run early with its log so far). ``progress``: False, True (a bar on a terminal,
         status lines otherwise), a ``lomanip.progress.Progress`` mode or a Progress. Returns the log and {"fell",
@@ -111,7 +111,7 @@ class ClosedLoop:
             z_axis_z = X.rotation().matrix()[2, 2]
             if z_axis_z < cos_tilt or X.translation()[2] < cfg.sim.fall_height:
                 fall.update(fell=True, fall_time=t,
-                            fall_reason="base tilt" if z_axis_z < cos_tilt else "pelvis height")
+                            fall_reason="base tilt" if z_axis_z < cos_tilt else "base height")
                 return EventStatus.ReachedTermination(None, "fall")
             return EventStatus.DidNothing()
 

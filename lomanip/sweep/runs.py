@@ -16,14 +16,15 @@ from lomanip.config.scenario import dump_scenario, load_scenario, resolve_scenar
 from lomanip.config.schema import ConfigError
 from lomanip.config.sweep import SweepSpec
 from lomanip.overrides import apply_overrides
+from lomanip.robot import load_robot_model, load_robot_model_key, resolve_robot_defaults
 from lomanip.sweep import expressions
 
 
 @dataclass(frozen=True)
 class Run:
     """One task of a study: ``index`` (its row in the table), ``variant``, the parameter ``point`` (name -> value),
-    ``seed``, the resolved scenario ``config`` (YAML) and ``config_hash`` (of the config and the seed: what a rerun
-    skips when the table already has it)."""
+    ``seed``, the resolved scenario ``config`` (YAML) and ``config_hash`` (of the config, its robot model's data and the seed:
+    what a rerun skips when the table already has it)."""
 
     index: int
     variant: str
@@ -92,11 +93,14 @@ def expand(spec: SweepSpec, spec_dir: str | Path | None = None) -> list[Run]:
                 if spec.duration > 0.0:
                     cfg.duration = spec.duration
                     validate(cfg)
+                resolve_robot_defaults(cfg)  # the robot's values in the config and its hash, and checked now
             except ConfigError as e:
                 raise ConfigError(f"{where}: {e}") from e
+            # the hash also covers the robot model (its gains, posture seed, ZMP lag table): edit it and the runs redo
             config = dump_scenario(cfg)
+            robot_data = load_robot_model_key(load_robot_model(cfg.robot.name))
             # the study's seed: a run's hash depends on its config alone, so editing the spec (a grid value, a
             # variant) keeps every unchanged run's row
             seed = spec.random.seed
-            runs.append(Run(index, variant.name, dict(point), seed, config, config_hash(config, seed)))
+            runs.append(Run(index, variant.name, dict(point), seed, config, config_hash(config + robot_data, seed)))
     return runs

@@ -98,6 +98,15 @@ def _parse_value(key: str, text: str, t):
         raise ConfigError(f"--set {key}={text}: {e}") from e
 
 
+def _assign(cfg: ScenarioConfig, key: str, text: str) -> None:
+    parent, name, t = _locate(cfg, key)
+    value = _parse_value(key, text, t)
+    if isinstance(parent, list):
+        parent[name] = value
+    else:
+        setattr(parent, name, value)
+
+
 def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConfig:
     """A copy of ``cfg`` with each ``key=value`` applied, then validated as a whole (so that fields that must agree,
     like pg.dt and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error names the
@@ -111,24 +120,14 @@ def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConf
             raise ConfigError(f"--set {item!r}: expected KEY=VALUE")
         key, text = item.split("=", 1)
         key, text = key.strip(), text.strip()
-        parent, name, t = _locate(out, key)
-        value = _parse_value(key, text, t)
-        if isinstance(parent, list):
-            parent[name] = value
-        else:
-            setattr(parent, name, value)
+        _assign(out, key, text)
         applied.append((key, text))
     if out.robot.name != old_robot:
         # a config resolved for one robot (a run's config.yaml) moved to another: the old robot's values go
         release_robot_defaults(out, old_robot)
         for key, text in applied:  # ... but what was set here stays
             if key != "robot.name":
-                parent, name, t = _locate(out, key)
-                value = _parse_value(key, text, t)
-                if isinstance(parent, list):
-                    parent[name] = value
-                else:
-                    setattr(parent, name, value)
+                _assign(out, key, text)
     try:
         validate(out)
     except ConfigError as e:

@@ -86,6 +86,7 @@ CASES = [
     ("set-object-kind", [*STAND, "--set", "object.kind=crate"], "object.kind: must be one of"),
     ("set-hand-frame", [*STAND, "--set", "plan.left_hand.frame=object"], "plan.left_hand.frame: 'object' needs an object"),
     ("set-model-path", [*STAND, "--set", "robot.name=../../etc/passwd"], "robot.name: must name a model file"),
+    ("set-robot-not-a-robot", [*STAND, "--set", "robot.name=cart"], "robot.name: 'cart' is not a robot model"),
     ("set-no-equals", [*STAND, "--set", "pg.dt"], "expected KEY=VALUE"),
     ("set-section", [*STAND, "--set", "st=3"], "--set st: is a section"),
     ("set-index", ["run", "cart_pushing", "--set", "floor.regions[9].friction=0.2"], "floor.regions has 3 entries"),

@@ -51,8 +51,8 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     """Load the robot and the object, solve the initial posture and plan every reference. Everything that can make a
     plan impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out
     of reach) raises a ConfigError naming the YAML field here, before any plant is built."""
+    resolve_robot_defaults(cfg)  # first: a robot.name that names no robot model is an error naming the field
     model = load_robot_model(cfg.robot.name)
-    resolve_robot_defaults(cfg)
     resolve_zmp_lag(cfg, model)
     ctrl = control_robot(model)
     mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass

@@ -48,13 +48,15 @@ def zmp_in_support_ratio(log: Log, points: np.ndarray, mask: np.ndarray | None =
     return inside / max(idx.size, 1)
 
 
-def torque_peaks(log: Log) -> dict[str, tuple[float, float]]:
-    """joint -> (largest |torque| the plant applied at the logged ticks [N m], its effort limit), for every actuator;
-    {} for a log without ``plant.actuation``."""
+def torque_peaks(log: Log, start: float = -math.inf, end: float = math.inf) -> dict[str, tuple[float, float]]:
+    """joint -> (largest |torque| the plant applied at the logged ticks from ``start`` to ``end`` [N m], its effort
+    limit), for every actuator; {} for a log without ``plant.actuation``."""
     act = log.meta.get("actuators")
     if act is None or "plant.actuation" not in log:
         return {}
-    peaks = np.abs(log["plant.actuation"]).max(axis=0) if log.time.size else np.zeros(len(act["joints"]))
+    window = (log.time >= start) & (log.time <= end)
+    tau = log["plant.actuation"][window]
+    peaks = np.abs(tau).max(axis=0) if tau.shape[0] else np.zeros(len(act["joints"]))
     return {j: (float(p), float(lim)) for j, p, lim in zip(act["joints"], peaks, act["effort_limits"])}
 
 

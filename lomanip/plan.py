@@ -13,8 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lomanip.robot import resolve_robot_defaults
-
 from lomanip import dynamics
 from lomanip.config.plan import HandConfig, WrenchProfileConfig
 from lomanip.config.scenario import ScenarioConfig
@@ -23,6 +21,7 @@ from lomanip.footsteps import (FEET, Footstep, FootstepPlan, FootstepPlanError, 
                                step_in_place, walk)
 from lomanip.objects.planning import compose_poses, planar_to_pose, walking_frame
 from lomanip.profiles import Level, Sinusoid, WrenchProfile
+from lomanip.robot import resolve_robot_defaults
 from lomanip.spatial import rotation_rpy
 
 HANDS = ("left", "right")

@@ -28,9 +28,7 @@ def solve_posture(robot) -> np.ndarray:
     model, plant = robot.model, robot.plant
     stand = model.standing
     seed = seed_joint_positions(robot)
-    free = [n for n in robot.joint_names if any(k in n for k in model.solve_joints)]
-    if not free:
-        raise ConfigError(f"solve_joints: names no joint of the robot (its joints: {robot.joint_names})")
+    free = [n for n in robot.joint_names if any(k in n for k in model.solve_joints)]  # the loader checked the keys
     fixed_index = np.array([plant.GetJointByName(n).position_start() for n in robot.joint_names if n not in free],
                            dtype=int)
     ctx = plant.CreateDefaultContext()

@@ -96,13 +96,6 @@ def release_robot_defaults(cfg, old_name: str) -> None:
         cfg.st.zmp_lag_rho = 0.0
 
 
-def sole_region(robot_cfg) -> tuple[float, float]:
-    """(half length, half width) of the soles' CoP region: the scenario's ``robot`` section's, else its model's."""
-    stand = load_robot_model(robot_cfg.name).standing
-    hl, hw = robot_cfg.sole_half_length, robot_cfg.sole_half_width
-    return (stand.sole_half_length if hl is None else hl), (stand.sole_half_width if hw is None else hw)
-
-
 def urdf_path(model: RobotModel) -> Path:
     """The robot's URDF in its installed distribution; a ConfigError saying what to install when it is absent."""
     import importlib.metadata

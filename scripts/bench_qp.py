@@ -20,14 +20,14 @@ from lomanip.config import load_scenario, resolve_scenario_path
 from lomanip.diagram import scenario_mass
 from lomanip.dynamics import GRAVITY
 from lomanip.plan import ReferencePlan
-from lomanip.robot import ankles_in_soles, load_robot_model, sole_region
+from lomanip.robot import ankles_in_soles, load_robot_model
 from lomanip.wrench_distribution import WrenchDistributor
 
 
 def ticks(n: int, seed: int = 0):
     cfg = load_scenario(resolve_scenario_path("plan_demo"))
     mass = scenario_mass(cfg)
-    plan = ReferencePlan.from_config(cfg, mass)
+    plan = ReferencePlan.from_config(cfg, mass)  # also fills cfg's robot values (the soles' CoP region)
     rng = np.random.default_rng(seed)
     k_max = int(cfg.duration / plan.dt)
     out = []
@@ -61,7 +61,7 @@ def main(argv=None):
     cfg, data = ticks(args.ticks)
     results = {}
     for name, always in (("as_used", False), ("osqp_every_tick", True)):
-        wd = WrenchDistributor(cfg.qp, *sole_region(cfg.robot), always_osqp=always,
+        wd = WrenchDistributor(cfg.qp, cfg.robot.sole_half_length, cfg.robot.sole_half_width, always_osqp=always,
                                ankle_offsets=ankles_in_soles(load_robot_model()))
         run(wd, data[:500])  # warm-up
         wd.osqp_calls = 0

@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
-
-import numpy as np
 
 from report import Runner, table
 
@@ -54,12 +53,9 @@ def robot_scenarios() -> dict[str, list[str]]:
     return out
 
 
-def at_limits(log: Log, start: float = 0.0, end: float = float("inf")) -> list[str]:
+def at_limits(log: Log, start: float = -math.inf, end: float = math.inf) -> list[str]:
     """The joints whose torque reached BINDING of their effort limit between ``start`` and ``end``."""
-    act = log.meta["actuators"]
-    window = (log.time >= start) & (log.time <= end)
-    peaks = np.abs(log["plant.actuation"][window]).max(axis=0)
-    return [f"{j} ({lim:g} N m)" for j, p, lim in zip(act["joints"], peaks, act["effort_limits"]) if p >= BINDING * lim]
+    return [f"{j} ({lim:g} N m)" for j, (p, lim) in torque_peaks(log, start, end).items() if p >= BINDING * lim]
 
 
 def mm(v) -> str:

@@ -40,13 +40,11 @@ def test_test_case_2_at_the_papers_200N_sways_with_kappa(scenario_run):
 def test_test_case_2_with_the_hands_at_the_nominal_reach_falls_on_the_torso_and_hip_limits(scenario_run):
     """At the nominal posture's reach (0.43 m ahead) the 400 N push-down's moment needs more than the URDF gives the
     torso pitch (200 N m) and the hip pitch (160 N m): the robot falls once they saturate, a limit of the robot."""
-    import numpy as np
+    from lomanip.metrics import torque_peaks
 
     nominal = [f"plan.{h}_hand.position=null" for h in ("left", "right")]
     log, m = scenario_run("talos_test_case_2", *nominal)
     assert m["fell"] and m["fall_time"] > 9.0  # in the push-down ramp (8 to 9.6 s)
-    act = log.meta["actuators"]
-    window = (log.time > m["fall_time"] - 0.5) & (log.time <= m["fall_time"])
-    peak = dict(zip(act["joints"], np.abs(log["plant.actuation"][window]).max(axis=0) / act["effort_limits"]))
+    peak = {j: p / lim for j, (p, lim) in torque_peaks(log, m["fall_time"] - 0.5, m["fall_time"]).items()}
     assert peak["torso_2_joint"] >= 0.99
     assert max(peak["leg_left_3_joint"], peak["leg_right_3_joint"]) >= 0.99

@@ -146,6 +146,8 @@ class RobotModel(Section):
                 "must list increasing periods", periods)
         require(bool(self.floating_base), join(path, "floating_base"), "must name the URDF's root link")
         require(bool(self.torso), join(path, "torso"), "must name the link whose orientation the IK holds upright")
+        require(bool(self.solve_joints), join(path, "solve_joints"),
+                "must name (parts of) the joints the IK solves for the nominal posture: the legs'")
         for key in ("feet", "hands"):
             require(set(getattr(self, key)) == {"left", "right"}, join(path, key), "must name 'left' and 'right'",
                     sorted(getattr(self, key)))

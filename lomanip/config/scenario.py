@@ -115,8 +115,8 @@ def _with_bases(raw: dict, where: str, chain: list) -> dict:
         raise ConfigError(f"{where}: base: must name a scenario, got {base!r}")
     here = Path(where).parent if where != "the scenario" else Path.cwd()
     try:
-        base_path = resolve_scenario_path(str(here / base) if (here / base).suffix in (".yaml", ".yml") and
-                                          (here / base).is_file() else base)
+        beside = here / base
+        base_path = resolve_scenario_path(str(beside) if beside.is_file() else base)
     except ConfigError as e:
         raise ConfigError(f"{where}: base: {e}") from None
     if base_path.resolve() in chain:

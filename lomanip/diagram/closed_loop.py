@@ -78,9 +78,9 @@ class ClosedLoop:
 
     def simulate(self, duration: float | None = None, progress: bool | str | Progress = False,
                  stop=None) -> tuple[Log, dict]:
-        """Run until ``duration`` (default: the scenario's), a fall (base tilt > sim.fall_tilt_deg or the floating base below
-        sim.fall_height, checked from the first plant step on) or ``stop`` (a ``threading.Event``: set it, e.g. from
-        a SIGINT handler, to end the run early with its log so far). ``progress``: False, True (a bar on a terminal,
+        """Run until ``duration`` (default: the scenario's), a fall (base tilt > sim.fall_tilt_deg or the floating base
+        below sim.fall_height, checked from the first plant step on) or ``stop`` (a ``threading.Event``: set it, e.g.
+        from a SIGINT handler, to end the run early with its log so far). ``progress``: False, True (a bar on a terminal,
         status lines otherwise), a ``lomanip.progress.Progress`` mode or a Progress. Returns the log and {"fell",
         "fall_time", "fall_reason", "interrupted", "sim_time", "wall_time"}."""
         cfg = self.cfg

@@ -19,7 +19,6 @@ from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import WrenchQpConfig
 from lomanip.config.models import RobotConfig
-from lomanip.robot import sole_region
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 from lomanip.wrench_distribution import WrenchDistributor
 
@@ -40,11 +39,15 @@ class WrenchDistributionQP(LeafSystem):
     LOGGED = ("saturated",)
     LOGGED_FULL = ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop")
 
-    def __init__(self, qp: WrenchQpConfig | None = None, robot: RobotConfig | None = None, ankle_offsets=None):
-        """``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
+    def __init__(self, qp: WrenchQpConfig | None, robot: RobotConfig, ankle_offsets=None):
+        """``robot``: a resolved robot section (its CoP region set: lomanip.robot.resolve_robot_defaults);
+        ``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
         super().__init__()
-        half_length, half_width = sole_region(robot or RobotConfig())
-        self.distributor = WrenchDistributor(qp, half_length, half_width, ankle_offsets=ankle_offsets)
+        if robot.sole_half_length is None or robot.sole_half_width is None:
+            raise ValueError("WrenchDistributionQP: robot.sole_half_length / sole_half_width unset: resolve the "
+                             "scenario first (lomanip.robot.resolve_robot_defaults)")
+        self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width,
+                                             ankle_offsets=ankle_offsets)
         _, self._inputs = declare_inputs(self, {"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6,
                                                 "contact_phase": 2})
         self._offsets, _ = declare_bundle(self, _SIZES, self._calc_bundle, {self.all_input_ports_ticket()})

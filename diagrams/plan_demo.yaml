@@ -19,4 +19,5 @@ plan:
         - {time: 0.5, ramp: 1.0, force: [-30.0, 0.0, 0.0]}
         - {time: 4.0, ramp: 1.0, force: [0.0, 0.0, 120.0]}
         - {time: 8.0, ramp: 1.0, force: [0.0, 0.0, -120.0]}
-pg: {dt: 0.002, horizon: 2.0, Q: 1.0, R: 1.0e-8, kappa: model, hand_wrenches: use}
+controller: {period: 0.002}
+pg: {horizon: 2.0, Q: 1.0, R: 1.0e-8, kappa: model, hand_wrenches: use}

@@ -27,17 +27,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load(name: str, sets: list[str], duration: float | None):
-    from lomanip.config.scenario import load_scenario, resolve_scenario_path, validate
-    from lomanip.overrides import apply_overrides
+    from lomanip.resolve import load_resolved
 
-    cfg = apply_overrides(load_scenario(resolve_scenario_path(name)), sets)
-    if duration is not None:
-        cfg.duration = duration
-        try:
-            validate(cfg)
-        except ConfigError as e:
-            raise ConfigError(f"--duration {duration:g}: {e}") from e
-    return cfg
+    return load_resolved(name, sets, duration)
 
 
 def _stem(scenario: str) -> str:

@@ -157,24 +157,3 @@ def wrench_zmp(n_o: np.ndarray, f: np.ndarray, height: float = 0.0) -> np.ndarra
     """Point of the plane z = ``height`` where the wrench (moment n_O about the origin, force f) has no horizontal
     moment: its CoP / ZMP."""
     return np.array([(-n_o[1] + height * f[0]) / f[2], (n_o[0] + height * f[1]) / f[2]])
-
-
-# Hand wrenches on a vector port: per hand [position (3), moment (3), force (3)], world frame, left hand first.
-HAND_WRENCH_WIDTH = 9
-
-
-def pack_hand_wrenches(positions: np.ndarray, moments: np.ndarray, forces: np.ndarray) -> np.ndarray:
-    """(H, 3) positions, moments, forces -> flat vector of H * HAND_WRENCH_WIDTH."""
-    return np.concatenate([positions, moments, forces], axis=1).ravel()
-
-
-def hand_wrench_triples(values) -> list[tuple]:
-    """``unpack_hand_wrenches`` for a list of floats: [(position, moment, force), ...] per hand, each a list of 3."""
-    w = HAND_WRENCH_WIDTH
-    return [(values[i : i + 3], values[i + 3 : i + 6], values[i + 6 : i + 9]) for i in range(0, len(values), w)]
-
-
-def unpack_hand_wrenches(vec: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Inverse of pack_hand_wrenches: (positions, moments, forces), each (H, 3) views."""
-    v = np.asarray(vec).reshape(-1, HAND_WRENCH_WIDTH)
-    return v[:, 0:3], v[:, 3:6], v[:, 6:9]

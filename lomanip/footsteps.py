@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-FEET = ("left", "right")
+from lomanip.layouts import FEET
 
 
 def wrap_angle(a):

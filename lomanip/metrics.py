@@ -7,10 +7,9 @@ import math
 import numpy as np
 
 from lomanip.logs import Log
-from lomanip.plan import point_in_convex_hull
+from lomanip.geometry import footprint, point_in_convex_hull
+from lomanip.layouts import FEET
 from lomanip.spatial import rotation_rpy
-
-FEET = ("left", "right")
 
 
 def tilt_deg(rpy: np.ndarray) -> np.ndarray:
@@ -23,12 +22,6 @@ def rms(x: np.ndarray) -> float:
     if x.size == 0:
         return float("nan")
     return float(np.sqrt(np.mean(np.sum(x.reshape(x.shape[0], -1) ** 2, axis=1))))
-
-
-def footprint(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """World xy of the sole contact points (N, 2 in the sole frame) for a sole pose (xyz rpy)."""
-    c, s = math.cos(pose[5]), math.sin(pose[5])
-    return pose[:2] + points @ np.array([[c, s], [-s, c]])
 
 
 def zmp_in_support_ratio(log: Log, points: np.ndarray, mask: np.ndarray | None = None,

@@ -15,7 +15,6 @@ import typing
 
 from lomanip.config.scenario import ScenarioConfig, validate
 from lomanip.config.schema import ConfigError, unwrap_optional, type_name, typed_value
-from lomanip.robot import release_robot_defaults
 
 _TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
@@ -109,11 +108,9 @@ def _assign(cfg: ScenarioConfig, key: str, text: str) -> None:
 
 def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConfig:
     """A copy of ``cfg`` with each ``key=value`` applied, then validated as a whole (so that fields that must agree,
-    like pg.dt and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error names the
-    ``--set`` that gave the value. A new ``robot.name`` empties the fields that hold the previous robot's values
-    (``lomanip.robot.release_robot_defaults``), so that they take the new robot's."""
+    like controller.period and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error names the
+    ``--set`` that gave the value."""
     out = copy.deepcopy(cfg)
-    old_robot = out.robot.name
     applied = []
     for item in assignments:
         if "=" not in item:
@@ -122,12 +119,6 @@ def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConf
         key, text = key.strip(), text.strip()
         _assign(out, key, text)
         applied.append((key, text))
-    if out.robot.name != old_robot:
-        # a config resolved for one robot (a run's config.yaml) moved to another: the old robot's values go
-        release_robot_defaults(out, old_robot)
-        for key, text in applied:  # ... but what was set here stays
-            if key != "robot.name":
-                _assign(out, key, text)
     try:
         validate(out)
     except ConfigError as e:

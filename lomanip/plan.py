@@ -17,14 +17,13 @@ from lomanip import dynamics
 from lomanip.config.plan import HandConfig, WrenchProfileConfig
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError
-from lomanip.footsteps import (FEET, Footstep, FootstepPlan, FootstepPlanError, StepLimits, feet_from_midpoint,
-                               step_in_place, walk)
+from lomanip.footsteps import (Footstep, FootstepPlan, FootstepPlanError, StepLimits, feet_from_midpoint, step_in_place,
+                               walk)
+from lomanip.geometry import point_in_convex_hull, sole_corners
+from lomanip.layouts import FEET, HANDS
 from lomanip.objects.planning import compose_poses, planar_to_pose, walking_frame
 from lomanip.profiles import Level, Sinusoid, WrenchProfile
-from lomanip.robot import resolve_robot_defaults
 from lomanip.spatial import rotation_rpy
-
-HANDS = ("left", "right")
 
 
 def wrench_profile(cfg: WrenchProfileConfig, scale: float = 1.0) -> WrenchProfile:
@@ -171,15 +170,14 @@ class ReferencePlan:
 
     @classmethod
     def from_config(
-        cls, cfg: ScenarioConfig, mass: float, hand_defaults: dict | None = None, extra_time: float = 1.0,
+        cls, cfg: ScenarioConfig, hand_defaults: dict | None = None, extra_time: float = 1.0,
         obj: ObjectPlan | None = None,
     ) -> "ReferencePlan":
         """``hand_defaults``: hand -> world pose (6) at t = 0 used where a hand's position / rpy is not given (the
         robot's nominal gripper poses); without it such a hand must not be in contact. ``obj``: the manipulated
         object, which gives the hands that hold it their poses and planned wrenches (and may give the footsteps).
-        The robot-dependent fields ``cfg`` leaves null take the robot model's values first (in place)."""
-        resolve_robot_defaults(cfg)
-        dt = cfg.pg.dt
+        ``cfg``: a resolved scenario (``lomanip.resolve``: its robot's mass, CoM height, step widths)."""
+        dt, mass = cfg.controller.period, cfg.robot.mass
         n_h = int(round(cfg.pg.horizon / dt))
         n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1
         times = np.arange(n) * dt
@@ -304,39 +302,3 @@ def held_hand_track(obj: ObjectPlan, hand: str, h: HandConfig, times: np.ndarray
         "moment": scale * moment + extra_m,
         "contact": np.ones(times.size, dtype=bool),
     }
-
-
-def sole_corners(pose6: np.ndarray, half_length: float, half_width: float) -> np.ndarray:
-    """Corners (4, 2) of a sole rectangle in world for a sole pose (x, y, z, roll, pitch, yaw)."""
-    c, s = math.cos(pose6[5]), math.sin(pose6[5])
-    local = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * [half_length, half_width]
-    return pose6[:2] + local @ np.array([[c, s], [-s, c]])
-
-
-def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Counter-clockwise convex hull (Andrew's monotone chain) of 2-D points."""
-    pts = sorted(map(tuple, np.asarray(points)))
-    if len(pts) <= 2:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def point_in_convex_hull(p: np.ndarray, points: np.ndarray, tol: float = 1e-9) -> bool:
-    hull = convex_hull(points)
-    edges = np.roll(hull, -1, axis=0) - hull
-    rel = np.asarray(p) - hull
-    return bool(np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= -tol))
-

@@ -11,10 +11,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lomanip.config.schema import ConfigError  # noqa: E402
+from lomanip.layouts import FEET  # noqa: E402
 from lomanip.logs import Log  # noqa: E402
 from lomanip.outputs import replace_file  # noqa: E402
 
-FEET = ("left", "right")
 # what each figure reads
 SUPPORT_CHANNELS = ("ref.contact_phase", "ref.left_foot_pose", "ref.right_foot_pose")
 PLAN_CHANNELS = SUPPORT_CHANNELS + ("ref.zmp_ref", "ref.ext_zmp_ref", "pg.zmp", "pg.com", "ref.left_hand_wrench",

@@ -1,4 +1,5 @@
-"""The nominal posture of a robot, solved from its data by the whole-body IK (``systems/diff_ik.WholeBodyIK``).
+"""The nominal posture of a robot, solved from its data by the whole-body IK (``lomanip.ik``), and the controller's
+robot model that holds it.
 
 The model's ``nominal_posture_deg`` gives every joint a seed (0 where it says nothing). The joints whose names contain
 one of ``solve_joints`` (the legs), with the floating base, are then solved for: the soles flat on z = 0 at
@@ -11,20 +12,23 @@ from __future__ import annotations
 
 import numpy as np
 
+from lomanip.config.controller import IkConfig
+from lomanip.config.models import RobotModel
 from lomanip.config.schema import ConfigError
+from lomanip.ik import IkTargets, WholeBodyIK
+from lomanip.layouts import FEET
+from lomanip.robot.model import load_robot_model, model_key
+from lomanip.robot.plant import Robot, control_plant, seed_joint_positions
+from lomanip.spatial import rpy_from_rotation
 
 TOLERANCE = 1e-6  # m (and rad): the largest CoM and sole pose error of a solved posture
 MAX_ITERATIONS = 4000
 IK_DT = 0.002
 
 
-def solve_posture(robot) -> np.ndarray:
-    """The nominal configuration (robot positions, floating base first) of ``robot`` (lomanip.robot.Robot on a
-    control plant), its soles' midpoint at the origin."""
-    from lomanip.config.controller import IkConfig
-    from lomanip.robot import FEET, seed_joint_positions
-    from lomanip.systems.diff_ik import IkTargets, WholeBodyIK
-
+def solve_posture(robot: Robot) -> np.ndarray:
+    """The nominal configuration (robot positions, floating base first) of ``robot`` (on a control plant), its soles'
+    midpoint at the origin."""
     model, plant = robot.model, robot.plant
     stand = model.standing
     seed = seed_joint_positions(robot)
@@ -61,9 +65,7 @@ def solve_posture(robot) -> np.ndarray:
     )
 
 
-def _pose_error(ik, frame: str, target: np.ndarray) -> np.ndarray:
-    from lomanip.spatial import rpy_from_rotation
-
+def _pose_error(ik: WholeBodyIK, frame: str, target: np.ndarray) -> np.ndarray:
     p, R = ik.frame_pose(frame)
     return np.concatenate([p - target[:3], rpy_from_rotation(R) - target[3:]])
 
@@ -71,11 +73,17 @@ def _pose_error(ik, frame: str, target: np.ndarray) -> np.ndarray:
 _SOLVED: dict[str, np.ndarray] = {}
 
 
-def solved_posture(robot) -> np.ndarray:
+def solved_posture(robot: Robot) -> np.ndarray:
     """``solve_posture`` of the robot's model, cached by the model's data."""
-    from lomanip.robot import load_robot_model_key
-
-    key = load_robot_model_key(robot.model)
+    key = model_key(robot.model)
     if key not in _SOLVED:
         _SOLVED[key] = solve_posture(robot)
     return _SOLVED[key].copy()
+
+
+def control_robot(model: RobotModel | None = None) -> Robot:
+    """The robot alone in a continuous MultibodyPlant without SceneGraph: the controller's kinematic model, with its
+    nominal posture (solved once per model and process). Default: the default robot's model."""
+    robot = control_plant(model or load_robot_model())
+    robot.q_nominal = solved_posture(robot)
+    return robot

@@ -55,16 +55,17 @@ def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConf
 def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, progress: bool | str = False,
                  plot: bool = False, stop=None) -> tuple[Log, dict]:
     """Build and simulate ``cfg``'s closed loop; with ``out``, write its files there (``out`` is checked before
-    anything is built, see ``lomanip.outputs``). ``stop``: a ``threading.Event`` that ends the run early."""
+    anything is built, see ``lomanip.outputs``; config.yaml is the resolved scenario). ``stop``: a
+    ``threading.Event`` that ends the run early."""
     if out is not None:
         check_output_dir(out)
     loop = build_closed_loop(cfg)
     log, info = loop.simulate(progress=progress, stop=stop)
     inputs = metric_inputs(loop)
     log.meta["metric_inputs"] = {k: np.asarray(v).tolist() for k, v in inputs.items()}
-    metrics = compute_metrics(log, info, inputs, cfg, loop.setup.object)
+    metrics = compute_metrics(log, info, inputs, loop.cfg, loop.setup.object)
     if out is not None:
-        write_run(out, log, cfg, metrics, plot)
+        write_run(out, log, loop.cfg, metrics, plot)
     return log, metrics
 
 

@@ -95,7 +95,7 @@ def main(argv=None):
     ap.add_argument("--floor", action="store_true", help="also time the closed loop with free Python blocks")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
-    sets = args.set + ([f"pg.dt={args.controller_period!r}"] if args.controller_period is not None else [])
+    sets = args.set + ([f"controller.period={args.controller_period!r}"] if args.controller_period is not None else [])
     cfg = apply_overrides(load_scenario(resolve_scenario_path(args.scenario)), sets)
     plant_walls, loop_walls, plant_cpu, loop_cpu, replay_walls, floor_walls = [], [], [], [], [], []
     fell = False
@@ -118,7 +118,7 @@ def main(argv=None):
         "scenario": args.scenario,
         "duration_s": d,
         "plant_time_step_s": cfg.sim.time_step,
-        "controller_period_s": cfg.pg.dt,
+        "controller_period_s": cfg.controller.period,
         "contact": cfg.sim.contact,
         "plant_only_rtf": d / float(np.median(plant_walls)),
         "closed_loop_rtf": d / float(np.median(loop_walls)),
@@ -136,8 +136,8 @@ def main(argv=None):
         res["floor_rtf"] = d / float(np.median(floor_walls))
         res["floor_over_plant_wall_ratio"] = float(np.median(floor_walls) / np.median(plant_walls))
         res["floor_walls_s"] = floor_walls
-    ticks = int(round(d / cfg.pg.dt))
-    with BlockTimer(cfg.pg.dt) as timer:
+    ticks = int(round(d / cfg.controller.period))
+    with BlockTimer(cfg.controller.period) as timer:
         loop = build_closed_loop(cfg)
         loop.simulate(d)
     res["block_median_us_per_tick"] = timer.medians_us(ticks)
@@ -150,7 +150,7 @@ def main(argv=None):
     if floor_walls:
         print(f"the framework floor (Python blocks replaying their first results): real-time factor "
               f"{res['floor_rtf']:.2f}, wall ratio over the plant alone {res['floor_over_plant_wall_ratio']:.2f}")
-    print(f"median exclusive time per {1000 * cfg.pg.dt:g} ms tick [us]:")
+    print(f"median exclusive time per {1000 * cfg.controller.period:g} ms tick [us]:")
     for k, v in sorted(res["block_median_us_per_tick"].items(), key=lambda kv: -kv[1]):
         print(f"  {k:20s} {v:7.1f}")
     if args.json:

@@ -16,18 +16,17 @@ import time
 
 import numpy as np
 
-from lomanip.config import load_scenario, resolve_scenario_path
-from lomanip.diagram import scenario_mass
 from lomanip.dynamics import GRAVITY
 from lomanip.plan import ReferencePlan
+from lomanip.resolve import load_resolved
 from lomanip.robot import ankles_in_soles, load_robot_model
 from lomanip.wrench_distribution import WrenchDistributor
 
 
 def ticks(n: int, seed: int = 0):
-    cfg = load_scenario(resolve_scenario_path("plan_demo"))
-    mass = scenario_mass(cfg)
-    plan = ReferencePlan.from_config(cfg, mass)  # also fills cfg's robot values (the soles' CoP region)
+    cfg = load_resolved("plan_demo")
+    mass = cfg.robot.mass
+    plan = ReferencePlan.from_config(cfg)
     rng = np.random.default_rng(seed)
     k_max = int(cfg.duration / plan.dt)
     out = []

@@ -71,14 +71,14 @@ def identify(scenario: str = "stand", step: float = 0.02, sets=(), window: float
     if info["fell"]:
         raise RuntimeError(f"the robot fell at {info['fall_time']:.2f} s during identification")
     z_c, z_a = log["st.zmp_command"], log["est.zmp"]
-    n = int(round(window / cfg.pg.dt))
+    n = int(round(window / cfg.controller.period))
     jumps = [k for k in range(1, log.time.size) if np.abs(excitation.value(log.time[k]) - excitation.value(log.time[k - 1])).max() > 1e-9]
     segs = {axis: [] for axis in (0, 1)}
     for k in jumps:
         axis = int(np.argmax(np.abs(excitation.value(log.time[k]) - excitation.value(log.time[k - 1])).ravel()))
         segs[axis].append((z_c[k - 1 : k + n, [axis]], z_a[k - 1 : k + n, [axis]]))
-    rho, err = fit_first_order_lag(segs[0] + segs[1], cfg.pg.dt)
-    per_axis = [fit_first_order_lag(segs[i], cfg.pg.dt)[0] for i in (0, 1)]
+    rho, err = fit_first_order_lag(segs[0] + segs[1], cfg.controller.period)
+    per_axis = [fit_first_order_lag(segs[i], cfg.controller.period)[0] for i in (0, 1)]
     return {"rho": rho, "fit_rms_error_m": err, "rho_x": per_axis[0], "rho_y": per_axis[1], "step_m": step,
             "window_s": window, "steps": len(jumps)}
 

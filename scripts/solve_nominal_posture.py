@@ -14,7 +14,9 @@ import sys
 import numpy as np
 
 from lomanip.config import ConfigError
-from lomanip.robot import FEET, HANDS, control_robot, load_robot_model
+from lomanip.layouts import FEET, HANDS
+from lomanip.posture import control_robot
+from lomanip.robot import load_robot_model
 
 
 def main(argv=None):

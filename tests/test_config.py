@@ -59,7 +59,7 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("robot: {mass: 0.5}", r"^robot\.mass: must be 0 \(from the model\) or in \[1, 1000\] kg"),
         ("pg: {kappa: zero}", r"pg\.kappa: must be one of \['model', 'one'\]"),
         ("pg: {R: 0}", r"pg\.R: must be a finite number in \[1e-12, 1000\]"),
-        ("pg: {horizon: 0.01}", r"pg\.horizon: must be >= 10 pg\.dt = 0\.02 s"),
+        ("pg: {horizon: 0.01}", r"pg\.horizon: must be >= 10 controller\.period = 0\.02 s"),
         ("plan: {footsteps: {kind: hop}}", r"plan\.footsteps\.kind: must be one of"),
         ("plan: {footsteps: {double_support_ratio: 1.5}}", r"double_support_ratio: must be a finite number in \(0, 1\)"),
         ("plan: {footsteps: {step_duration: .inf}}", r"plan\.footsteps\.step_duration: must be a finite number in "
@@ -86,10 +86,10 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("hand_impedance: {mass: [1, 2, 3]}", r"hand_impedance\.mass: must be a list of 6 numbers"),
         ("ik: {velocity_limit_scale: 0}", r"ik\.velocity_limit_scale: must be a finite number in \(0, 1\]"),
         ("st: {gamma_limit: -0.1}", r"st\.gamma_limit"),
-        ("sim: {time_step: 0.0015}", r"sim\.time_step: must divide pg\.dt = 0\.002 s"),
+        ("sim: {time_step: 0.0015}", r"sim\.time_step: must divide controller\.period = 0\.002 s"),
         ("sim: {floor_friction: .inf}", r"sim\.floor_friction: must be a finite number in \(0, 10\]"),
         ("sim: {loads: [{point: [0, 0, 100]}]}", r"sim\.loads\[0\]\.point\[2\]"),
-        ("pg: {dt: 0.0005}\nsim: {time_step: 0.0005}\nduration: 200", r"duration: must be <= 300000 controller ticks"),
+        ("controller: {period: 0.0005}\nsim: {time_step: 0.0005}\nduration: 200", r"duration: must be <= 300000 controller ticks"),
         ("analysis: {force_phases: [{name: a, start: 3, end: 2}]}", r"analysis\.force_phases\[0\]: needs start < end"),
         ("object: {kind: cart, waypoints: [[0, 0, 0, 0], [-1, 0, 0, 0]]}", r"object\.waypoints\[1\]\[0\]: must be a finite"),
         ("object: {kind: cart, waypoints: [[1, 0, 0, 0], [1, 1, 0, 0]]}", r"object\.waypoints\[1\]\[0\]: times must "
@@ -98,7 +98,7 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("object: {actual: {friction: 2.5}}", r"object\.actual\.friction: must be a finite number in \[0, 2\]"),
         ("plan: {left_hand: {frame: pelvis}}", r"plan\.left_hand\.frame: must be one of \['world', 'midpoint', 'object'\]"),
         ("robot: {name: nobody}", r"robot\.name: must name a model file in models/"),
-        ("pg: {horizon: 2.0, bogus: 1}", r"^pg\.bogus: unknown field; pg has \['dt'"),
+        ("pg: {horizon: 2.0, bogus: 1}", r"^pg\.bogus: unknown field; pg has \['horizon'"),
         ("pg: {horizon: fast}", r"^pg\.horizon: expected a number, got 'fast'"),
         ("plan: {midpoint: 1}", r"^plan\.midpoint: expected a list of numbers, got 1"),
         ("description: 3", r"^description: expected a string, got 3"),
@@ -144,7 +144,7 @@ def test_overrides_set_one_field_each():
 
 @pytest.mark.parametrize("item,match", [
     ("st.k_p=1.5, k_i: 7", r"--set st\.k_p=1\.5, k_i: 7: st\.k_p: expected a number, got \{'1\.5, k_i': 7\}"),
-    ("pg.kapa=one", r"unknown key 'kapa' in pg; allowed: \['dt'"),
+    ("pg.kapa=one", r"unknown key 'kapa' in pg; allowed: \['horizon'"),
     ("pg.hand_wrenches=maybe", r"pg\.hand_wrenches: must be one of \['use', 'ignore'\]"),
     ("plan.midpoint=1", r"--set plan\.midpoint=1: plan\.midpoint: expected a list of numbers, got 1"),
     ("robot.mass=.inf", r"robot\.mass: must be a finite number"),
@@ -152,9 +152,9 @@ def test_overrides_set_one_field_each():
     ("plan.footsteps=3", r"--set plan\.footsteps: is a section; set one of its fields"),
     ("plan.footsteps.num_steps=2.5", r"expected an integer, got 2\.5"),
     ("st.k_p=[1", r"not one YAML value"),
-    ("pg.dt", r"expected KEY=VALUE"),
-    ("pg..dt=1", r"'' is not a field name"),
-    ("pg.dt[0]=1", r"pg\.dt is not a list"),
+    ("controller.period", r"expected KEY=VALUE"),
+    ("controller..period=1", r"'' is not a field name"),
+    ("controller.period[0]=1", r"controller\.period is not a list"),
     ("floor.regions[5].friction=0.1", r"floor\.regions has 3 entries, no \[5\]"),
     ("sim.loads=[{body: PELVIS_S, pint: [0, 0, 0]}]", r"sim\.loads\[0\]\.pint: unknown field"),
 ])
@@ -165,19 +165,28 @@ def test_bad_overrides_name_the_key(item, match):
 
 
 def test_robot_dependent_fields_take_the_robot_models_values_and_are_checked_then():
-    from lomanip.config import load_scenario
-    from lomanip.robot import load_robot_model, resolve_robot_defaults
+    import copy
 
-    cfg = load_scenario(data="description: x")
-    assert cfg.plan.com_height is None and cfg.robot.sole_half_width is None
-    resolve_robot_defaults(cfg)
-    stand = load_robot_model(cfg.robot.name).standing
+    from lomanip.config import load_scenario
+    from lomanip.resolve import resolve
+    from lomanip.robot import load_robot_model, urdf_mass
+
+    given = load_scenario(data="description: x")
+    kept = copy.deepcopy(given)
+    cfg = resolve(given)
+    assert given == kept  # resolution is pure: the config it was given is unchanged
+    assert given.plan.com_height is None and given.robot.sole_half_width is None and given.robot.mass == 0.0
+    model = load_robot_model(cfg.robot.name)
+    stand = model.standing
+    assert cfg.robot.name == "jvrc1" and cfg.robot.mass == urdf_mass(model) > 60.0
     assert cfg.plan.com_height == stand.com_height
     assert cfg.plan.footsteps.limits.nominal_width == stand.feet_width
     assert (cfg.robot.sole_half_length, cfg.robot.sole_half_width) == (stand.sole_half_length, stand.sole_half_width)
+    assert cfg.st.zmp_lag_rho == model.zmp_lag_rho(cfg.controller.period) > 0.0
+    assert resolve(cfg) == cfg  # a resolved scenario resolves to itself
     bad = load_scenario(data="plan: {footsteps: {zmp_inward_offset: 0.05}}")  # nothing to compare it with yet
     with pytest.raises(ConfigError, match=r"plan\.footsteps\.zmp_inward_offset: must be < robot\.sole_half_width"):
-        resolve_robot_defaults(bad)
+        resolve(bad)
 
 
 def test_a_scenario_extends_its_base(tmp_path):
@@ -206,9 +215,9 @@ def test_a_scenario_extends_its_base(tmp_path):
     (tmp_path / "sub" / "rel.yaml").write_text("base: b.yaml\nrobot: {name: talos}\n")  # beside the extending file
     rel = load_scenario(tmp_path / "sub" / "rel.yaml")
     assert (rel.duration, rel.robot.name) == (3.0, "talos")
-    (tmp_path / "sub" / "broken.yaml").write_text("base: stand\npg: {dt: 7}\n")
+    (tmp_path / "sub" / "broken.yaml").write_text("base: stand\ncontroller: {period: 7}\n")
     (tmp_path / "sub" / "on_broken.yaml").write_text("base: broken.yaml\n")
-    with pytest.raises(ConfigError, match=r"on_broken\.yaml: base: .*broken\.yaml: pg\.dt: must be"):
+    with pytest.raises(ConfigError, match=r"on_broken\.yaml: base: .*broken\.yaml: controller\.period: must be"):
         load_scenario(tmp_path / "sub" / "on_broken.yaml")
     typo = tmp_path / "typo.yaml"
     typo.write_text("base: stand\nplan: {com_hieght: 0.7}\n")
@@ -217,12 +226,10 @@ def test_a_scenario_extends_its_base(tmp_path):
 
 
 def test_set_robot_name_moves_a_scenario_to_that_robot():
-    from lomanip.config import load_scenario
-    from lomanip.overrides import apply_overrides
-    from lomanip.robot import load_robot_model, resolve_robot_defaults
+    from lomanip.resolve import load_resolved
+    from lomanip.robot import load_robot_model
 
-    cfg = apply_overrides(load_scenario(resolve_scenario_path("step_in_place")), ["robot.name=g1"])
-    resolve_robot_defaults(cfg)
+    cfg = load_resolved("step_in_place", ["robot.name=g1"])
     stand = load_robot_model("g1").standing
     assert cfg.plan.com_height == stand.com_height != load_robot_model("jvrc1").standing.com_height
     assert cfg.plan.footsteps.limits.nominal_width == stand.feet_width

@@ -1,6 +1,6 @@
 """The controller at the user's period: the same laws at 1, 2, 4 and 5 ms (plant 1 ms).
 
-Every discrete law is discretised exactly at ``pg.dt`` (filters, task gains, impedance, fades) and the ZMP lag rho
+Every discrete law is discretised exactly at ``controller.period`` (filters, task gains, impedance, fades) and the ZMP lag rho
 follows the period (the robot model's table), so stepping in place keeps its ZMP in the support and its DCM error
 within 1.5x of the 2 ms figure at every period, and the cart is pushed along its plan at the authors' 5 ms.
 """
@@ -25,7 +25,7 @@ def tick_to_tick_ripple(log) -> float:
 @pytest.mark.parametrize("dt", [0.005, 0.004, 0.001])
 def test_stepping_in_place_behaves_the_same_at_every_period(scenario_run, dt):
     log2, m2 = scenario_run("step_in_place")
-    log, m = scenario_run("step_in_place", f"pg.dt={dt}")
+    log, m = scenario_run("step_in_place", f"controller.period={dt}")
     assert not m["fell"]
     assert log.time[-1] >= 20.0 - 1e-9
     assert m["zmp_in_support_ratio"] >= 0.99
@@ -37,7 +37,7 @@ def test_stepping_in_place_behaves_the_same_at_every_period(scenario_run, dt):
 
 
 def test_cart_pushing_at_the_authors_5ms(scenario_run):
-    _, m = scenario_run("cart_pushing", "pg.dt=0.005")
+    _, m = scenario_run("cart_pushing", "controller.period=0.005")
     assert not m["fell"], m["fall_reason"]
     assert m["object_final_error_m"] <= 0.05
     assert m["max_base_tilt_deg"] <= 5.0
@@ -46,30 +46,34 @@ def test_cart_pushing_at_the_authors_5ms(scenario_run):
 
 
 def test_the_zmp_lag_follows_the_period():
-    """st.zmp_lag_rho 0 (the default) is the robot model's rho at pg.dt, interpolated between identified periods."""
+    """st.zmp_lag_rho 0 (the default) is the robot model's rho at controller.period, interpolated between identified
+    periods."""
     model = load_robot_model("jvrc1")
     table = {p.period: p.rho for p in model.zmp_lag}
     assert set(table) >= {0.001, 0.002, 0.004, 0.005}
     for period, rho in table.items():
         assert model.zmp_lag_rho(period) == rho
     assert min(table[0.002], table[0.004]) < model.zmp_lag_rho(0.003) < max(table[0.002], table[0.004])
-    from lomanip.diagram.setup import scenario_setup
+    from lomanip.resolve import resolve
 
     cfg = load_scenario(resolve_scenario_path("stand"))
-    cfg.pg.dt = 0.004
-    assert scenario_setup(cfg).cfg.st.zmp_lag_rho == table[0.004]
+    cfg.controller.period = 0.004
+    assert resolve(cfg).st.zmp_lag_rho == table[0.004]
 
 
-def test_a_robot_model_without_a_zmp_lag_table_needs_st_zmp_lag_rho():
-    from lomanip.config import ConfigError, RobotModel
-    from lomanip.diagram.setup import resolve_zmp_lag
+def test_a_robot_model_without_a_zmp_lag_table_needs_st_zmp_lag_rho(monkeypatch):
+    import dataclasses
 
+    from lomanip.config import ConfigError
+    from lomanip import resolve as resolution
+
+    model = dataclasses.replace(load_robot_model("jvrc1"), zmp_lag=[])
+    monkeypatch.setattr(resolution, "scenario_robot", lambda cfg: model)
     cfg = load_scenario(resolve_scenario_path("stand"))
     with pytest.raises(ConfigError, match=r"st\.zmp_lag_rho: must be set .* has no zmp_lag table"):
-        resolve_zmp_lag(cfg, RobotModel())
+        resolution.resolve(cfg)
     cfg.st.zmp_lag_rho = 250.0  # given: kept, whatever the model
-    resolve_zmp_lag(cfg, RobotModel())
-    assert cfg.st.zmp_lag_rho == 250.0
+    assert resolution.resolve(cfg).st.zmp_lag_rho == 250.0
 
 
 @pytest.mark.parametrize("dt", [0.001, 0.002, 0.005])

@@ -100,8 +100,8 @@ def test_bad_inputs():
 
 def test_the_float_kernels_of_3d_3f_and_the_hand_layout_are_the_array_forms():
     """One tick's float forms (the estimator's and the stabilizer's hot path) give the vectorised forms' values."""
-    from lomanip.dynamics import (hand_wrench_triples, pack_hand_wrenches, unpack_hand_wrenches,
-                                  zmp_scale_offset_arrays, zmp_scale_offset_floats)
+    from lomanip.dynamics import zmp_scale_offset_arrays, zmp_scale_offset_floats
+    from lomanip.layouts import hand_wrench_triples, pack_hand_wrenches, unpack_hand_wrenches
 
     rng = np.random.default_rng(11)
     for _ in range(20):

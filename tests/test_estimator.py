@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lomanip.dynamics import GRAVITY, omega, wrench_zmp, zmp_scale_offset_arrays
-from lomanip.robot import control_robot
+from lomanip.posture import control_robot
 from lomanip.spatial import cross3
 from lomanip.systems.bundle import as_block
 from lomanip.systems.estimator import StateEstimator

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from lomanip.dynamics import GRAVITY, omega, pack_hand_wrenches
+from lomanip.dynamics import GRAVITY, omega
+from lomanip.layouts import pack_hand_wrenches
 from lomanip.systems.filters import DiscreteLowPass
 from lomanip.systems.reduced_models import LipmZmpLagPlant
 

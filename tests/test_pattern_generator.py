@@ -70,12 +70,13 @@ def runs():
 def test_plan_satisfies_lipm_with_true_scale_and_offset(runs, name):
     cfg, log = runs[name]
     from lomanip.plan import ReferencePlan
+    from lomanip.resolve import resolve
 
     residual, required = true_residual_and_required_zmp(log)
     assert residual.max() < 1e-6
     np.testing.assert_allclose(required, log["pg.zmp"], atol=1e-9)  # z^d is the foot ZMP that realises c^d
     # z^d stays inside the support polygon (convex hull of the CoP regions of the feet in contact)
-    plan = ReferencePlan.from_config(cfg, 62.4)
+    plan = ReferencePlan.from_config(resolve(cfg))
     k = np.arange(log.time.size)
     inside = plan.in_support(k, log["pg.zmp"], **SOLE)
     assert inside.all(), f"z^d leaves the support polygon at t = {log.time[~inside][:5]}"

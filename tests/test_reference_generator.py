@@ -6,12 +6,14 @@ import pytest
 from lomanip.config import load_scenario
 from lomanip.dynamics import GRAVITY
 from lomanip.plan import ReferencePlan
+from lomanip.resolve import resolve
 from lomanip.systems.reference import ReferenceGenerator
 
 MASS = 62.4
 YAML = """
 duration: 6.0
-pg: {dt: 0.005, horizon: 1.0}
+controller: {period: 0.005}
+pg: {horizon: 1.0}
 plan:
   footsteps: {kind: in_place, num_steps: 4, start_time: 1.0, step_duration: 0.8, first_foot: right}
   left_hand:
@@ -27,8 +29,8 @@ plan:
 
 @pytest.fixture(scope="module")
 def system():
-    cfg = load_scenario(data=YAML)
-    plan = ReferencePlan.from_config(cfg, MASS)
+    cfg = resolve(load_scenario(data=YAML + f"robot: {{mass: {MASS}}}\n"))
+    plan = ReferencePlan.from_config(cfg)
     sys = ReferenceGenerator(plan)
     return sys, sys.CreateDefaultContext(), plan
 

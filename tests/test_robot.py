@@ -5,7 +5,8 @@ import math
 
 import pytest
 
-from lomanip.robot import control_robot, effort_limit, load_robot_model, urdf_effort_limits
+from lomanip.posture import control_robot
+from lomanip.robot import effort_limit, load_robot_model, urdf_effort_limits
 
 
 @pytest.fixture(scope="module")

@@ -12,10 +12,12 @@ import pytest
 
 from lomanip.config import ConfigError, RobotModel
 from lomanip.config.paths import MODELS_DIR
-from lomanip.robot import FEET, HANDS, control_robot, load_robot_model, robot_available, urdf_path
+from lomanip.layouts import FEET, HANDS
+from lomanip.posture import control_robot
+from lomanip.robot import load_robot_model, robot_available, urdf_path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "lomanip"
-LOADER = {"robot.py"}  # the one module that reads a robot's data into a plant
+LOADER = "robot"  # the one package that reads a robot's data into a plant (lomanip/robot/)
 ROBOTS = sorted(p.stem for p in MODELS_DIR.glob("*.yaml") if "urdf:" in p.read_text())
 
 
@@ -85,7 +87,7 @@ def test_no_file_of_the_package_outside_the_loader_names_a_robot_or_its_links_an
         parts |= {n for n in (model.floating_base, model.torso) if "_" in n}
     offenders = []
     for path in sorted(PACKAGE.rglob("*.py")):
-        if path.name in LOADER:
+        if path.parent.name == LOADER:
             continue
         words = _words(path.read_text())
         hits = sorted({w for w in words if w.lower() in names} | (words & parts))
@@ -132,34 +134,39 @@ def test_an_added_sensor_link_must_be_new_and_its_parent_must_exist():
 
 def test_robot_name_must_name_a_robot_model():
     from lomanip.config import load_scenario
-    from lomanip.robot import resolve_robot_defaults
+    from lomanip.resolve import resolve
 
     with pytest.raises(ConfigError, match=r"^robot\.name: 'cart' is not a robot model: models/cart\.yaml has no urdf"):
-        resolve_robot_defaults(load_scenario(data="robot: {name: cart}"))
+        resolve(load_scenario(data="robot: {name: cart}"))
 
 
-def test_a_run_config_moved_to_another_robot_takes_that_robots_values():
-    """A resolved config (what a run writes to config.yaml) with --set robot.name=g1: the fields that hold JVRC-1's
-    values take G1's, the ZMP lag included; a field set on the same command line keeps its value."""
+@pytest.mark.parametrize("name", ["jvrc1", "g1"])
+def test_a_resolved_scenario_records_every_value_the_robot_gave_it(name):
+    """What a run writes to config.yaml: the robot's mass, CoM height, step widths, CoP region, fall height and ZMP
+    lag at the controller period, explicit; loaded again it resolves to itself (a rerun uses the same values)."""
     from lomanip.config import dump_scenario, load_scenario, resolve_scenario_path
-    from lomanip.diagram.setup import resolve_zmp_lag
     from lomanip.overrides import apply_overrides
-    from lomanip.robot import resolve_robot_defaults
+    from lomanip.resolve import ROBOT_FIELDS, resolve, robot_layer
+    from lomanip.robot import urdf_mass
 
-    cfg = load_scenario(resolve_scenario_path("step_in_place"))
-    cfg.plan.footsteps.limits.max_forward = 0.12  # not a robot value: stays
-    resolve_robot_defaults(cfg)
-    resolve_zmp_lag(cfg, load_robot_model("jvrc1"))
+    if not robot_available(name):
+        pytest.skip(f"{name}'s URDF is not installed")
+    given = apply_overrides(load_scenario(resolve_scenario_path("step_in_place")),
+                            [f"robot.name={name}", "plan.footsteps.limits.max_forward=0.12", "controller.period=0.004"])
+    cfg = resolve(given)
+    model = load_robot_model(name)
+    layer = robot_layer(model, name, 0.004)
+    assert set(layer) == set(ROBOT_FIELDS)
+    for path, value in layer.items():
+        *parents, field = path.split(".")
+        section = cfg
+        for part in parents:
+            section = getattr(section, part)
+        assert getattr(section, field) == value, path
+    assert cfg.robot.mass == urdf_mass(model) and cfg.st.zmp_lag_rho == model.zmp_lag_rho(0.004)
+    assert cfg.plan.footsteps.limits.max_forward == 0.12  # not a robot value: as given
     saved = load_scenario(data=dump_scenario(cfg))
-    moved = apply_overrides(saved, ["robot.name=g1", "plan.com_height=0.6"])
-    resolve_robot_defaults(moved)
-    g1 = load_robot_model("g1")
-    assert moved.plan.com_height == 0.6
-    assert moved.plan.footsteps.limits.nominal_width == g1.standing.feet_width
-    assert moved.robot.sole_half_width == g1.standing.sole_half_width
-    assert moved.sim.fall_height == g1.standing.fall_height
-    assert moved.st.zmp_lag_rho == 0.0
-    assert moved.plan.footsteps.limits.max_forward == 0.12
+    assert saved == cfg and resolve(saved) == cfg
 
 
 def test_a_model_that_names_a_missing_package_says_what_to_install():

@@ -8,7 +8,8 @@ import scipy.linalg
 from lomanip import dcm_control as dc
 from lomanip.config import StConfig
 from lomanip.diagram import build_reduced_loop
-from lomanip.dynamics import GRAVITY, omega, pack_hand_wrenches, wrench_zmp, zmp_scale_offset_arrays
+from lomanip.dynamics import GRAVITY, omega, wrench_zmp, zmp_scale_offset_arrays
+from lomanip.layouts import pack_hand_wrenches
 from lomanip.systems.bundle import as_block
 from lomanip.systems.stabilizer import DcmStabilizer, NetFootWrench
 

@@ -8,7 +8,7 @@ import pytest
 import scipy.optimize
 
 from lomanip.dynamics import wrench_zmp
-from lomanip.plan import convex_hull, sole_corners
+from lomanip.geometry import convex_hull, sole_corners
 from lomanip.systems.bundle import as_block
 from lomanip.systems.wrench_qp import WrenchDistributionQP
 from lomanip.config import RobotConfig, WrenchQpConfig

@@ -15,6 +15,6 @@ pytestmark = pytest.mark.slow
 
 @pytest.mark.parametrize("dt", [0.002, 0.005])
 def test_the_model_rho_is_the_identified_one(dt):
-    r = identify(sets=[f"pg.dt={dt}"])
+    r = identify(sets=[f"controller.period={dt}"])
     assert r["steps"] == 8
     assert r["rho"] == pytest.approx(load_robot_model("jvrc1").zmp_lag_rho(dt), rel=0.05)

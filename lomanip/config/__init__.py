@@ -13,8 +13,8 @@ Angles in YAML are in degrees (fields ending in ``_deg``); everything else is SI
 modules; each of those imports its own section.
 """
 
-from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig, StConfig,
-                                           WrenchQpConfig)
+from lomanip.config.controller import (ControllerConfig, FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig,
+                                      StConfig, WrenchQpConfig)
 from lomanip.config.models import FootModel, HandModel, RobotConfig, RobotModel
 from lomanip.config.objects import (FloorConfig, FloorRegionConfig, FrictionChangeConfig, GraspConfig, ObjectConfig,
                                     ObjectParamsConfig, TerrainConfig)
@@ -28,7 +28,7 @@ from lomanip.config.schema import ConfigError
 from lomanip.config.sim import BodyLoadConfig, SimConfig
 
 __all__ = [
-    "AnalysisConfig", "BodyLoadConfig", "ConfigError", "DIAGRAMS_DIR", "FloorConfig", "FloorRegionConfig",
+    "AnalysisConfig", "BodyLoadConfig", "ConfigError", "ControllerConfig", "DIAGRAMS_DIR", "FloorConfig", "FloorRegionConfig",
     "FootDampingConfig", "FootModel", "FootstepEntryConfig", "FootstepsConfig", "FrictionChangeConfig", "GraspConfig",
     "HandConfig", "HandImpedanceConfig", "HandModel", "IkConfig", "MODELS_DIR", "ObjectConfig", "ObjectParamsConfig",
     "PgConfig", "PlanConfig", "REPO_ROOT", "TerrainConfig",

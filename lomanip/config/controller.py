@@ -1,5 +1,6 @@
-"""The controller's sections: ``pg``, ``st``, ``qp``, ``damping``, ``hand_impedance``, ``ik``. Each block of Fig. 1
-takes its own section and validates it with its YAML path."""
+"""The controller's sections: ``controller`` (what every block shares: its period), ``pg``, ``st``, ``qp``,
+``damping``, ``hand_impedance``, ``ik``. Each block of Fig. 1 takes its own section and validates it with its YAML
+path."""
 
 
 from dataclasses import dataclass
@@ -10,20 +11,24 @@ DT_MIN, DT_MAX = 0.0005, 0.05  # s: the controller periods the blocks are built 
 
 
 @dataclass
+class ControllerConfig(Section):
+    """What every block of the controller shares: ``period``, the period of every block's discrete update (the plant
+    steps at ``sim.time_step``, which must divide it)."""
+
+    period: float = num(0.002, DT_MIN, DT_MAX, "s")
+
+
+@dataclass
 class PgConfig(Section):
     """Preview-control PG (section IV). ``kappa``: 'model' (eq. 3d) or 'one' (ablation: ZMP scale ignored);
-    ``hand_wrenches``: 'use' or 'ignore' (ablation: the PG plans as if there were no hand wrenches)."""
+    ``hand_wrenches``: 'use' or 'ignore' (ablation: the PG plans as if there were no hand wrenches). ``horizon``: the
+    preview horizon, at least 10 controller periods."""
 
-    dt: float = num(0.002, DT_MIN, DT_MAX, "s")  # the controller period of every block
     horizon: float = num(2.0, 0.0, 10.0, "s", lo_open=True)
     Q: float = num(1.0, 1e-6, 1e6)
     R: float = num(1e-8, 1e-12, 1e3)
     kappa: str = choice("model", ("model", "one"))
     hand_wrenches: str = choice("use", ("use", "ignore"))
-
-    def check(self, path: str) -> None:
-        require(self.horizon >= 10 * self.dt - 1e-12, f"{path}.horizon", f"must be >= 10 pg.dt = {10 * self.dt:g} s",
-                self.horizon)
 
 
 @dataclass
@@ -48,7 +53,7 @@ class StConfig(Section):
 
     def check(self, path: str) -> None:
         require(self.zmp_lag_rho == 0.0 or self.zmp_lag_rho >= 1.0, f"{path}.zmp_lag_rho",
-                "must be 0 (the robot model's at pg.dt) or in [1, 1e4] rad/s", self.zmp_lag_rho)
+                "must be 0 (the robot model's at controller.period) or in [1, 1e4] rad/s", self.zmp_lag_rho)
 
 
 @dataclass

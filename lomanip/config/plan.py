@@ -5,12 +5,12 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from lomanip.config.schema import Section, choice, integer, num, require, rows, sections, vector
+from lomanip.layouts import FEET
 
 T_MAX = 3600.0  # s: the latest time any schedule may name (runs are shorter: ScenarioConfig.duration)
 F_MAX = 1.0e4  # N: the largest force component of a wrench profile
 N_MAX = 1.0e3  # N m: the largest moment component
 X_MAX = 1.0e3  # m: the largest world coordinate
-FEET = ("left", "right")
 SWING_PROFILES = ("cubic", "quintic")  # lomanip.footsteps implements each
 FOOTSTEP_KINDS = ("none", "in_place", "walk", "list")
 

@@ -4,8 +4,8 @@
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from lomanip.config.controller import (FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig, StConfig,
-                                           WrenchQpConfig)
+from lomanip.config.controller import (ControllerConfig, FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig,
+                                      StConfig, WrenchQpConfig)
 from lomanip.config.models import RobotConfig
 from lomanip.config.objects import FloorConfig, ObjectConfig
 from lomanip.config.paths import DIAGRAMS_DIR
@@ -48,6 +48,7 @@ class ScenarioConfig(Section):
     description: str = ""
     duration: float = num(10.0, 0.0, DURATION_MAX, "s", lo_open=True)
     robot: RobotConfig = field(default_factory=RobotConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
     plan: PlanConfig = field(default_factory=PlanConfig)
     pg: PgConfig = field(default_factory=PgConfig)
     st: StConfig = field(default_factory=StConfig)
@@ -61,18 +62,21 @@ class ScenarioConfig(Section):
     hand_impedance: HandImpedanceConfig = field(default_factory=HandImpedanceConfig)
 
     def check(self, path: str) -> None:
-        dt, h = self.pg.dt, self.sim.time_step
-        require(h <= dt + 1e-15, "sim.time_step", f"must be <= pg.dt = {dt:g} s", h)
+        dt, h = self.controller.period, self.sim.time_step
+        require(h <= dt + 1e-15, "sim.time_step", f"must be <= controller.period = {dt:g} s", h)
         ratio = dt / h
-        require(abs(ratio - round(ratio)) < 1e-9, "sim.time_step", f"must divide pg.dt = {dt:g} s", h)
+        require(abs(ratio - round(ratio)) < 1e-9, "sim.time_step", f"must divide controller.period = {dt:g} s", h)
+        require(self.pg.horizon >= 10 * dt - 1e-12, "pg.horizon", f"must be >= 10 controller.period = {10 * dt:g} s",
+                self.pg.horizon)
         require(self.duration / dt <= MAX_TICKS, "duration",
-                f"must be <= {MAX_TICKS} controller ticks = {MAX_TICKS * dt:g} s at pg.dt = {dt:g} s", self.duration)
+                f"must be <= {MAX_TICKS} controller ticks = {MAX_TICKS * dt:g} s at controller.period = {dt:g} s",
+                self.duration)
         require(self.duration / h <= MAX_PLANT_STEPS, "duration",
                 f"must be <= {MAX_PLANT_STEPS} plant steps = {MAX_PLANT_STEPS * h:g} s at sim.time_step = {h:g} s",
                 self.duration)
         fs = self.plan.footsteps
         if self.robot.sole_half_width is None or fs.zmp_inward_offset is None:
-            return  # checked again once the robot model's is in (lomanip.robot.resolve_robot_defaults)
+            return  # checked again once the robot model's is in (lomanip.resolve)
         require(fs.zmp_inward_offset < self.robot.sole_half_width, "plan.footsteps.zmp_inward_offset",
                 f"must be < robot.sole_half_width = {self.robot.sole_half_width:g} m", fs.zmp_inward_offset)
 

@@ -22,7 +22,7 @@ class BodyLoadConfig(Section):
 class SimConfig(Section):
     """The simulated world: discrete MultibodyPlant, contact, fall detection."""
 
-    time_step: float = num(0.001, 0.0001, 0.05, "s")  # must divide pg.dt (ScenarioConfig.check)
+    time_step: float = num(0.001, 0.0001, 0.05, "s")  # must divide controller.period (ScenarioConfig.check)
     contact: str = choice("point", ("point", "hydroelastic"))  # robot soles: spheres, or compliant boxes
     # PD actuators in the plant need one of Drake's SAP-family approximations
     discrete_contact_approximation: str = choice("sap", ("sap", "similar", "lagged"))

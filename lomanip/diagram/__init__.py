@@ -12,12 +12,12 @@ from lomanip.diagram.blocks import Blocks, add_logging, collect_log, run_meta
 from lomanip.diagram.closed_loop import FALL_CHECK_PERIOD, ClosedLoop, build_closed_loop
 from lomanip.diagram.planner import Planner, add_pattern_generation, build_planner, simulate_planner
 from lomanip.diagram.reduced import ReducedLoop, build_reduced_loop
-from lomanip.diagram.setup import ScenarioSetup, grasp_configuration, hand_defaults, scenario_mass, scenario_setup
+from lomanip.diagram.setup import ScenarioSetup, grasp_configuration, hand_defaults, scenario_setup
 from lomanip.diagram.world import World, add_world, build_plant_only
 
 __all__ = [
     "FALL_CHECK_PERIOD", "Blocks", "ClosedLoop", "Planner", "ReducedLoop", "ScenarioSetup", "World",
     "add_logging", "add_pattern_generation", "add_world", "build_closed_loop", "build_planner", "build_plant_only",
-    "build_reduced_loop", "collect_log", "grasp_configuration", "hand_defaults", "run_meta", "scenario_mass",
+    "build_reduced_loop", "collect_log", "grasp_configuration", "hand_defaults", "run_meta",
     "scenario_setup", "simulate_planner",
 ]

@@ -9,7 +9,7 @@ from pydrake.systems.primitives import Multiplexer
 
 from lomanip.config.scenario import ScenarioConfig, dump_scenario
 from lomanip.logs import Log, versions
-from lomanip.robot import load_robot_model
+from lomanip.robot.model import load_robot_model
 from lomanip.systems.bundle import as_block
 from lomanip.systems.logger import TickLogger
 

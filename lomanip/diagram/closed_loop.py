@@ -25,7 +25,8 @@ from lomanip.dynamics import omega as lipm_omega
 from lomanip.logs import Log
 from lomanip.plan import ReferencePlan, wrench_profile
 from lomanip.progress import Progress
-from lomanip.robot import FEET, HANDS, ankles_in_soles
+from lomanip.layouts import FEET, HANDS
+from lomanip.robot.plant import ankles_in_soles
 from lomanip.systems.contact import TouchdownDetector
 from lomanip.systems.diff_ik import DifferentialIK
 from lomanip.systems.estimator import StateEstimator
@@ -119,7 +120,7 @@ class ClosedLoop:
         sim.Initialize()
         bar.start()
         t0 = _time.perf_counter()
-        end = duration + 0.5 * cfg.pg.dt
+        end = duration + 0.5 * cfg.controller.period
         # the controller's per-tick objects are acyclic: the cyclic garbage collector's passes (about 1 % of a run)
         # are put off until the run ends
         gc_was_enabled = gc.isenabled()
@@ -163,7 +164,7 @@ def build_closed_loop(cfg: ScenarioConfig, zmp_offset=None) -> ClosedLoop:
         builder.Connect(world.plant.get_state_output_port(world.object.instance), blocks.inp("object", "state"))
     # the joint torques the plant applied (feed-forward + its PD servos, within the effort limits), per actuator
     actuation = world.plant.get_net_actuation_output_port(world.robot.instance)
-    logger = add_logging(blocks, setup.cfg.pg.dt, full=setup.cfg.sim.log == "full",
+    logger = add_logging(blocks, setup.cfg.controller.period, full=setup.cfg.sim.log == "full",
                          ports={"plant.actuation": actuation})
     return ClosedLoop(setup.cfg, builder.Build(), world, setup, blocks.systems, logger, blocks.owners)
 
@@ -174,7 +175,7 @@ def add_stabilization(blocks: Blocks, setup: ScenarioSetup, world: World, zmp_of
     servos (through the target interpolator) with a feed-forward torque."""
     cfg, plan = setup.cfg, setup.plan
     builder, plant, robot = blocks.builder, world.plant, world.robot
-    dt, w = cfg.pg.dt, lipm_omega(cfg.plan.com_height)
+    dt, w = cfg.controller.period, lipm_omega(cfg.plan.com_height)
     joints = {f"{s}_foot": robot.sensor_joints[f"{s}_foot"] for s in FEET}
     joints |= {f"{s}_hand": robot.sensor_joints[f"{s}_hand"] for s in HANDS}
     blocks.add("ft", ForceTorqueSensor(plant, joints))
@@ -240,7 +241,7 @@ def add_hand_chain(blocks: Blocks, setup: ScenarioSetup) -> None:
     blocks.add("hands_active", ConstantVectorSource(active))
     blocks.connect(("hands_active", "y0"), ("ik", "hands_active"))
     if setup.cfg.hand_impedance.enabled and any(active):
-        blocks.add("impedance", HandImpedanceControl(setup.cfg.hand_impedance, setup.cfg.pg.dt))
+        blocks.add("impedance", HandImpedanceControl(setup.cfg.hand_impedance, setup.cfg.controller.period))
         blocks.connect(("est", "hand_wrenches"), ("impedance", "hand_wrenches"))
         blocks.connect(("hands_active", "y0"), ("impedance", "hands_active"))
         for s in HANDS:

@@ -28,7 +28,7 @@ class Planner:
 def add_pattern_generation(blocks: Blocks, cfg: ScenarioConfig, plan: ReferencePlan) -> None:
     """Blocks ``ref`` (the plan) and ``pg`` (preview control on the ext-ZMP), wired; the PG's initial CoM is on the
     ext-ZMP it plans for at t = 0."""
-    gains = preview_gains(cfg.pg.dt, plan.omega, cfg.pg.horizon, cfg.pg.Q, cfg.pg.R)
+    gains = preview_gains(cfg.controller.period, plan.omega, cfg.pg.horizon, cfg.pg.Q, cfg.pg.R)
     c0 = initial_com(plan.kappa[0], plan.gamma[0], plan.zmp[0], cfg.pg.kappa, cfg.pg.hand_wrenches)
     blocks.add("ref", ReferenceGenerator(plan))
     blocks.add("pg", PreviewControlPG(gains, plan.com_height, c0, cfg.pg.kappa, cfg.pg.hand_wrenches))
@@ -41,7 +41,7 @@ def build_planner(cfg: ScenarioConfig) -> Planner:
     setup = scenario_setup(cfg)
     blocks = Blocks(DiagramBuilder())
     add_pattern_generation(blocks, setup.cfg, setup.plan)
-    logger = add_logging(blocks, setup.cfg.pg.dt, extra={"pg": PreviewControlPG.LOGGED_FULL})
+    logger = add_logging(blocks, setup.cfg.controller.period, extra={"pg": PreviewControlPG.LOGGED_FULL})
     return Planner(blocks.builder.Build(), setup.plan, logger)
 
 
@@ -51,5 +51,5 @@ def simulate_planner(cfg: ScenarioConfig, duration: float | None = None) -> Log:
     sim = Simulator(planner.diagram)
     sim.Initialize()
     # the logger samples at the tick's update, which runs when time moves past the tick: step half a tick more
-    sim.AdvanceTo((cfg.duration if duration is None else duration) + 0.5 * cfg.pg.dt)
+    sim.AdvanceTo((cfg.duration if duration is None else duration) + 0.5 * cfg.controller.period)
     return collect_log(planner.logger, run_meta(cfg, "planner"), planner.logger.GetMyContextFromRoot(sim.get_context()))

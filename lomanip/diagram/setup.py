@@ -3,42 +3,46 @@ initial posture (hands on the object when it is held) and the reference plan."""
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from lomanip.config.controller import IkConfig
+from lomanip.config.models import RobotModel
 from lomanip.config.scenario import ScenarioConfig
-from lomanip.config.schema import ConfigError, require
-from lomanip.objects import make_object
+from lomanip.config.schema import ConfigError
+from lomanip.dynamics import zmp_scale_offset_arrays
+from lomanip.ik import IkTargets, WholeBodyIK
+from lomanip.layouts import FEET, HANDS
+from lomanip.objects import ManipulatedObject, make_object
 from lomanip.plan import ObjectPlan, ReferencePlan, check_applied_hand_loads
-from lomanip.robot import (FEET, HANDS, control_robot, load_robot_model, nominal_configuration, resolve_robot_defaults,
-                           urdf_mass)
+from lomanip.posture import control_robot
+from lomanip.resolve import resolve, scenario_robot
+from lomanip.robot.plant import Robot, nominal_configuration
 from lomanip.spatial import rotation_rpy, rpy_from_rotation
+from lomanip.systems.pattern_generator import initial_com
 
 GRASP_IK_ITERATIONS = 600
 GRASP_TOLERANCE = 2e-3  # m: a grasp point farther than this from its gripper after the IK is out of reach
 
 
-def scenario_mass(cfg: ScenarioConfig) -> float:
-    """The mass the controller plans with: ``robot.mass``, or the model's."""
-    return cfg.robot.mass if cfg.robot.mass > 0.0 else urdf_mass(load_robot_model(cfg.robot.name))
-
-
 @dataclass
 class ScenarioSetup:
-    cfg: ScenarioConfig  # with the initial feet midpoint the object's plan starts from
-    model: object  # RobotModel
-    ctrl: object  # lomanip.robot.Robot: the controller's kinematic model
-    mass: float
+    cfg: ScenarioConfig  # the resolved scenario (lomanip.resolve)
+    model: RobotModel
+    ctrl: Robot  # the controller's kinematic model
     plan: ReferencePlan
     q0: np.ndarray  # initial configuration of the robot
     q_posture: np.ndarray  # the IK's posture target
-    object: object = None  # lomanip.objects.ManipulatedObject
+    object: ManipulatedObject | None = None
     object_pose0: np.ndarray | None = None  # its initial pose (6)
     grasp_rotations: dict | None = None  # hand -> gripper orientation in the object frame
+
+    @property
+    def mass(self) -> float:
+        """The mass the controller plans with (``robot.mass`` of the resolved scenario)."""
+        return self.cfg.robot.mass
 
     @property
     def active_hands(self) -> list[float]:
@@ -48,19 +52,16 @@ class ScenarioSetup:
 
 
 def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
-    """Load the robot and the object, solve the initial posture and plan every reference. Everything that can make a
-    plan impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out
-    of reach) raises a ConfigError naming the YAML field here, before any plant is built."""
-    resolve_robot_defaults(cfg)  # first: a robot.name that names no robot model is an error naming the field
-    model = load_robot_model(cfg.robot.name)
-    resolve_zmp_lag(cfg, model)
+    """Load the robot and the object, solve the initial posture and plan every reference, for the scenario ``cfg``
+    resolved (``lomanip.resolve``; resolving a resolved one changes nothing). Everything that can make a plan
+    impossible (step limits, feet that cross, hands lifting the robot, an object schedule too fast, a grasp out of
+    reach) raises a ConfigError naming the YAML field here, before any plant is built."""
+    cfg = resolve(cfg)
+    model = scenario_robot(cfg)
     ctrl = control_robot(model)
-    mass = cfg.robot.mass if cfg.robot.mass > 0.0 else ctrl.mass
+    mass = cfg.robot.mass
     obj = make_object(cfg)
-    start = obj.start_midpoint() if obj is not None else None
-    if start is not None:
-        cfg = copy.deepcopy(cfg)
-        cfg.plan.midpoint = [float(start[0]), float(start[1]), math.degrees(start[2])]
+    start = obj.start_midpoint() if obj is not None else None  # resolve put it into plan.midpoint (in degrees)
     mid = (np.asarray(start, float) if start is not None else
            np.array([cfg.plan.midpoint[0], cfg.plan.midpoint[1], math.radians(cfg.plan.midpoint[2])]))
     q0, q_posture = nominal_configuration(ctrl, mid), ctrl.q_nominal
@@ -71,28 +72,15 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
         q0, rotations = grasp_configuration(cfg, ctrl, obj, mid, pose0, com0)
         q_posture = q0
         object_plan = ObjectPlan(obj, rotations)
-    plan = ReferencePlan.from_config(cfg, mass, hand_defaults(ctrl, cfg.plan.midpoint), obj=object_plan)
+    plan = ReferencePlan.from_config(cfg, hand_defaults(ctrl, cfg.plan.midpoint), obj=object_plan)
     check_applied_hand_loads(cfg, plan)
-    return ScenarioSetup(cfg, model, ctrl, mass, plan, q0, q_posture, obj, pose0, rotations)
-
-
-def resolve_zmp_lag(cfg: ScenarioConfig, model) -> None:
-    """``st.zmp_lag_rho`` 0 becomes the robot model's rho at ``pg.dt`` (its ``zmp_lag`` table), so the resolved config
-    says which rho the run used; a model without a table is a ConfigError naming the field."""
-    if cfg.st.zmp_lag_rho != 0.0:
-        return
-    require(bool(model.zmp_lag), "st.zmp_lag_rho",
-            f"must be set (in [1, 1e4] rad/s): robot model {cfg.robot.name!r} has no zmp_lag table", 0.0)
-    cfg.st.zmp_lag_rho = model.zmp_lag_rho(cfg.pg.dt)
+    return ScenarioSetup(cfg, model, ctrl, plan, q0, q_posture, obj, pose0, rotations)
 
 
 def start_com(cfg: ScenarioConfig, obj, mid: np.ndarray, pose0: np.ndarray, mass: float) -> np.ndarray:
     """The PG's CoM at t = 0 (xy) for the object's planned wrenches at rest at the start, the feet's ZMP at ``mid``
     (so the robot starts leaning as the plan does: an object held in front pulls it forward from the first tick)."""
-    from lomanip.dynamics import zmp_scale_offset_arrays
-    from lomanip.systems.pattern_generator import initial_com
-
-    times = np.arange(3) * cfg.pg.dt
+    times = np.arange(3) * cfg.controller.period
     poses = np.repeat(pose0[None, :], times.size, axis=0)
     wrenches = obj.planned_hand_wrenches(times, poses)
     R = rotation_rpy(pose0[3:])
@@ -111,10 +99,8 @@ def grasp_configuration(cfg: ScenarioConfig, ctrl, obj, mid: np.ndarray, pose0: 
     control robot: feet beside each other at ``mid``, CoM at ``com0`` (default: over ``mid``), grippers keeping
     their nominal orientation), and each gripper's orientation in the object frame. ConfigError when a grasp point is
     out of reach."""
-    from lomanip.systems.diff_ik import IkTargets, WholeBodyIK
-
     q = nominal_configuration(ctrl, mid)
-    ik = WholeBodyIK(ctrl, IkConfig(), cfg.pg.dt, q)
+    ik = WholeBodyIK(ctrl, IkConfig(), cfg.controller.period, q)
     ik.set_q(q)
     feet = np.zeros((2, 6))
     for i, s in enumerate(FEET):

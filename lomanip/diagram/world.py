@@ -13,7 +13,8 @@ from lomanip.config.scenario import ScenarioConfig
 from lomanip.diagram.setup import ScenarioSetup, scenario_setup
 from lomanip.objects.floor import (add_regions, add_terrain_piece, check_regions, contact_properties, region_friction,
                                    region_index, set_region_friction)
-from lomanip.robot import HANDS, add_floor, add_robot, floor_properties
+from lomanip.layouts import HANDS
+from lomanip.robot.plant import add_floor, add_robot, floor_properties
 
 
 @dataclass

@@ -7,35 +7,12 @@ A new kind is a subclass registered with ``@register``::
     class Crate(ManipulatedObject):
         kind = "crate"
         ...
+
+The shipped kinds (``cart``, ``box``, ``bobbin``) register themselves when this package is imported.
 """
 
-from __future__ import annotations
+from lomanip.objects.base import FollowedObject, ManipulatedObject, ObjectParams, PlantHandles
+from lomanip.objects.registry import KINDS, make_object, register
+from lomanip.objects import bobbin, box, cart  # noqa: F401 (each registers its kind)
 
-from lomanip.config.schema import ConfigError
-from lomanip.objects.base import ManipulatedObject, ObjectParams, PlantHandles
-
-KINDS: dict[str, type[ManipulatedObject]] = {}
-
-
-def register(cls: type[ManipulatedObject]) -> type[ManipulatedObject]:
-    """Make ``cls`` the kind named ``cls.kind``."""
-    if not cls.kind or cls.kind == "none":
-        raise ValueError(f"{cls.__name__}.kind must be a name other than 'none'")
-    KINDS[cls.kind] = cls
-    return cls
-
-
-def make_object(scenario) -> ManipulatedObject | None:
-    """The scenario's object (None for ``object.kind: none``); ConfigError for an unknown kind."""
-    kind = scenario.object.kind
-    if kind == "none":
-        return None
-    if kind not in KINDS:
-        raise ConfigError(f"object.kind: must be one of {['none', *sorted(KINDS)]}, got {kind!r}")
-    return KINDS[kind](scenario)
-
-
-# the shipped kinds register themselves
-from lomanip.objects import bobbin, box, cart  # noqa: E402,F401
-
-__all__ = ["KINDS", "ManipulatedObject", "ObjectParams", "PlantHandles", "make_object", "register"]
+__all__ = ["KINDS", "FollowedObject", "ManipulatedObject", "ObjectParams", "PlantHandles", "make_object", "register"]

@@ -23,8 +23,7 @@ import numpy as np
 from lomanip.config.objects import ObjectConfig, ObjectParamsConfig
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError, section_data
-
-HANDS = ("left", "right")
+from lomanip.layouts import HANDS
 
 
 @dataclass(frozen=True)

@@ -24,8 +24,9 @@ import numpy as np
 
 from lomanip.config.schema import Section, num, rows
 from lomanip.dynamics import GRAVITY
-from lomanip.objects import register
-from lomanip.objects.base import HANDS, FollowedObject, ObjectParams, PlantHandles
+from lomanip.objects.registry import register
+from lomanip.layouts import HANDS
+from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles
 from lomanip.objects.floor import ContactSpec, contact_properties
 
 SLIP_REGULARIZATION = 1e-3  # m/s: Coulomb friction's sign smoothed below this slip speed in the plan

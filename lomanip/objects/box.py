@@ -13,8 +13,9 @@ import numpy as np
 
 from lomanip.config.schema import Section, num, rows, vector
 from lomanip.dynamics import GRAVITY
-from lomanip.objects import register
-from lomanip.objects.base import HANDS, ManipulatedObject, ObjectParams, PlantHandles
+from lomanip.objects.registry import register
+from lomanip.layouts import HANDS
+from lomanip.objects.base import ManipulatedObject, ObjectParams, PlantHandles
 from lomanip.objects.planning import compose_poses, planar_to_pose, pose_derivatives
 
 

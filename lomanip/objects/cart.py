@@ -13,8 +13,9 @@ import numpy as np
 
 from lomanip.config.schema import Section, num, rows, vector
 from lomanip.dynamics import GRAVITY
-from lomanip.objects import register
-from lomanip.objects.base import HANDS, FollowedObject, ObjectParams, PlantHandles
+from lomanip.objects.registry import register
+from lomanip.layouts import HANDS
+from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles
 from lomanip.objects.floor import ContactSpec, friction_over_time, region_index
 from lomanip.objects.planning import ramp_window
 

@@ -16,7 +16,8 @@ from lomanip.config.scenario import dump_scenario, load_scenario, resolve_scenar
 from lomanip.config.schema import ConfigError
 from lomanip.config.sweep import SweepSpec
 from lomanip.overrides import apply_overrides
-from lomanip.robot import load_robot_model, load_robot_model_key, resolve_robot_defaults
+from lomanip.resolve import resolve, scenario_robot
+from lomanip.robot.model import model_key
 from lomanip.sweep import expressions
 
 
@@ -93,12 +94,12 @@ def expand(spec: SweepSpec, spec_dir: str | Path | None = None) -> list[Run]:
                 if spec.duration > 0.0:
                     cfg.duration = spec.duration
                     validate(cfg)
-                resolve_robot_defaults(cfg)  # the robot's values in the config and its hash, and checked now
+                cfg = resolve(cfg)  # the robot's values in the config and its hash, and checked now
             except ConfigError as e:
                 raise ConfigError(f"{where}: {e}") from e
             # the hash also covers the robot model (its gains, posture seed, ZMP lag table): edit it and the runs redo
             config = dump_scenario(cfg)
-            robot_data = load_robot_model_key(load_robot_model(cfg.robot.name))
+            robot_data = model_key(scenario_robot(cfg))
             # the study's seed: a run's hash depends on its config alone, so editing the spec (a grid value, a
             # variant) keeps every unchanged run's row
             seed = spec.random.seed

@@ -21,7 +21,8 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem
 
 from lomanip import dynamics
-from lomanip.robot import FEET, HANDS, Robot
+from lomanip.layouts import FEET, HANDS
+from lomanip.robot.plant import Robot
 from lomanip.spatial import angles_of_entries, cross_floats
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 

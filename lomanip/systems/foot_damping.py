@@ -27,9 +27,8 @@ from pydrake.systems.framework import LeafSystem
 from lomanip.config.controller import FootDampingConfig
 from lomanip.dcm_control import decay_factor, low_pass_floats, low_pass_gain
 from lomanip.spatial import angles_of_entries, rpy_entries
+from lomanip.layouts import FEET
 from lomanip.systems.bundle import declare_bundle, declare_inputs
-
-FEET = ("left", "right")
 
 
 def damping_step(cfg: FootDampingConfig, dt: float, corr, contact, desired, measured) -> tuple[list, list]:

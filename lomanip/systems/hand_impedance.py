@@ -20,11 +20,9 @@ from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import HandImpedanceConfig
 from lomanip.dcm_control import low_pass_step
-from lomanip.dynamics import unpack_hand_wrenches
+from lomanip.layouts import HANDS, unpack_hand_wrenches
 from lomanip.spatial import clamp, rotation_exp, rotation_rpy, rpy_from_rotation
 from lomanip.systems.bundle import declare_bundle
-
-HANDS = ("left", "right")
 
 
 def impedance_gains(cfg: HandImpedanceConfig) -> tuple[np.ndarray, ...]:

@@ -12,7 +12,8 @@ import numpy as np
 import scipy.linalg
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from lomanip.dynamics import dcm, omega as lipm_omega, unpack_hand_wrenches, zmp_scale_offset_arrays
+from lomanip.dynamics import dcm, omega as lipm_omega, zmp_scale_offset_arrays
+from lomanip.layouts import unpack_hand_wrenches
 
 
 class LipmZmpLagPlant(LeafSystem):

@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from lomanip.plan import FEET, HANDS, ReferencePlan
+from lomanip.layouts import FEET, HANDS
+from lomanip.plan import ReferencePlan
 from lomanip.systems.bundle import declare_bundle
 
 

@@ -31,7 +31,8 @@ from pydrake.systems.primitives import Demultiplexer, DiscreteDerivative, Multip
 
 from lomanip import dcm_control as dc
 from lomanip.config.controller import StConfig
-from lomanip.dynamics import KAPPA_MIN, hand_wrench_triples, zmp_scale_offset_floats
+from lomanip.dynamics import KAPPA_MIN, zmp_scale_offset_floats
+from lomanip.layouts import hand_wrench_triples
 from lomanip.spatial import clamp
 from lomanip.systems.bundle import BundleTaps, as_block, declare_bundle, declare_inputs
 from lomanip.systems.filters import DiscreteLowPass
@@ -114,9 +115,6 @@ class DcmFeedback(LeafSystem):
     def __init__(self, st: StConfig, dt: float, omega: float):
         super().__init__()
         st.validate("st")
-        if st.zmp_lag_rho <= 0.0:
-            raise ValueError("DcmFeedback: st.zmp_lag_rho is 0 (the robot model's): resolve it first, e.g. "
-                             "st.zmp_lag_rho = load_robot_model(name).zmp_lag_rho(dt)")
         self.st = st
         self._dt, self._omega = dt, omega
         self._in, self._inputs = declare_inputs(self, self.INPUTS)

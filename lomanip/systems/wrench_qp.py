@@ -19,10 +19,9 @@ from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import WrenchQpConfig
 from lomanip.config.models import RobotConfig
+from lomanip.layouts import FEET
 from lomanip.systems.bundle import declare_bundle, declare_inputs
 from lomanip.wrench_distribution import WrenchDistributor
-
-FEET = ("left", "right")
 _SIZES = {
     "left_foot_wrench": 6,
     "right_foot_wrench": 6,
@@ -40,12 +39,9 @@ class WrenchDistributionQP(LeafSystem):
     LOGGED_FULL = ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop")
 
     def __init__(self, qp: WrenchQpConfig | None, robot: RobotConfig, ankle_offsets=None):
-        """``robot``: a resolved robot section (its CoP region set: lomanip.robot.resolve_robot_defaults);
+        """``robot``: the robot section of a resolved scenario (its CoP region: lomanip.resolve);
         ``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
         super().__init__()
-        if robot.sole_half_length is None or robot.sole_half_width is None:
-            raise ValueError("WrenchDistributionQP: robot.sole_half_length / sole_half_width unset: resolve the "
-                             "scenario first (lomanip.robot.resolve_robot_defaults)")
         self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width,
                                              ankle_offsets=ankle_offsets)
         _, self._inputs = declare_inputs(self, {"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6,

@@ -1,0 +1,112 @@
+"""One pure resolution step: a scenario (its YAML, the bases it extends, the ``--set`` overrides) and its robot's
+model -> the *resolved* scenario that every run, plan and study is built from.
+
+The layers, lowest first:
+
+1. the robot layer (``robot_layer``): what the robot model gives each scenario field it fills when the scenario
+   leaves it empty -- the robot's name, its mass (its URDF's), the CoM height, the step limits' feet widths, the
+   single-support ZMP's inward offset, the soles' CoP region, the fall height (from ``standing``), and the ZMP lag
+   rho of (15) at the controller period (from ``zmp_lag``);
+2. the scenario file, over the bases it extends (``base:``);
+3. the ``--set`` overrides;
+
+and, derived last, the feet midpoint an object the robot follows puts the feet at. ``resolve`` returns a new config
+(it never changes the one it is given) in which every one of these fields holds the value the run uses: a run's
+config.yaml is the resolved scenario, so it says which mass, CoM height or rho the run had. Resolving a resolved
+scenario gives it back unchanged.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+from lomanip.config.models import RobotModel
+from lomanip.config.scenario import ScenarioConfig, load_scenario, resolve_scenario_path
+from lomanip.config.schema import ConfigError
+from lomanip.objects import make_object
+from lomanip.overrides import apply_overrides
+from lomanip.robot.model import DEFAULT_ROBOT, load_robot_model
+from lomanip.robot.urdf import urdf_mass
+
+# the scenario fields the robot layer fills: dotted path -> the value that means "the robot model's"
+ROBOT_FIELDS = {
+    "robot.name": "",
+    "robot.mass": 0.0,
+    "robot.sole_half_length": None,
+    "robot.sole_half_width": None,
+    "plan.com_height": None,
+    "plan.footsteps.limits.nominal_width": None,
+    "plan.footsteps.limits.min_width": None,
+    "plan.footsteps.zmp_inward_offset": None,
+    "sim.fall_height": None,
+    "st.zmp_lag_rho": 0.0,
+}
+
+
+def scenario_robot(cfg: ScenarioConfig) -> RobotModel:
+    """The model of the scenario's robot (``robot.name``; "": the default robot); a ConfigError naming the field."""
+    try:
+        return load_robot_model(cfg.robot.name or DEFAULT_ROBOT)
+    except ConfigError as e:
+        raise ConfigError(f"robot.name: {e}") from None
+
+
+def robot_layer(model: RobotModel, name: str, period: float) -> dict:
+    """What the robot model ``name`` gives each field of ``ROBOT_FIELDS``, at the controller period ``period`` (the
+    ZMP lag rho is identified per period; None when the model has no table)."""
+    stand = model.standing
+    return {
+        "robot.name": name,
+        "robot.mass": urdf_mass(model),
+        "robot.sole_half_length": stand.sole_half_length,
+        "robot.sole_half_width": stand.sole_half_width,
+        "plan.com_height": stand.com_height,
+        "plan.footsteps.limits.nominal_width": stand.feet_width,
+        "plan.footsteps.limits.min_width": stand.min_feet_width,
+        "plan.footsteps.zmp_inward_offset": stand.zmp_inward_offset,
+        "sim.fall_height": stand.fall_height,
+        "st.zmp_lag_rho": model.zmp_lag_rho(period) if model.zmp_lag else None,
+    }
+
+
+def _section(cfg, path: str):
+    *parents, name = path.split(".")
+    obj = cfg
+    for p in parents:
+        obj = getattr(obj, p)
+    return obj, name
+
+
+def resolve(cfg: ScenarioConfig) -> ScenarioConfig:
+    """The resolved scenario of ``cfg`` (see the module docstring): a new config, validated, ``cfg`` unchanged."""
+    out = copy.deepcopy(cfg)
+    name = out.robot.name or DEFAULT_ROBOT
+    layer = robot_layer(scenario_robot(out), name, out.controller.period)
+    for path, unset in ROBOT_FIELDS.items():
+        section, field = _section(out, path)
+        if getattr(section, field) == unset:
+            if layer[path] is None:
+                raise ConfigError(f"{path}: must be set (in [1, 1e4] rad/s): robot model {name!r} has no zmp_lag "
+                                  "table")
+            setattr(section, field, layer[path])
+    out.validate()
+    obj = make_object(out)
+    start = obj.start_midpoint() if obj is not None else None
+    if start is not None:  # the feet start behind the object the robot follows
+        out.plan.midpoint = [float(start[0]), float(start[1]), math.degrees(start[2])]
+    return out
+
+
+def load_resolved(scenario: str | Path, sets=(), duration: float | None = None) -> ScenarioConfig:
+    """The resolved scenario of a scenario name (in diagrams/) or YAML path, with the ``--set`` assignments ``sets``
+    and, when given, the duration ``duration`` [s]: what ``lomanip run`` and ``lomanip plan`` run."""
+    cfg = apply_overrides(load_scenario(resolve_scenario_path(str(scenario))), list(sets))
+    if duration is not None:
+        cfg.duration = duration
+        try:
+            cfg.validate()
+        except ConfigError as e:
+            raise ConfigError(f"--duration {duration:g}: {e}") from e
+    return resolve(cfg)

@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 
 from lomanip.config import SimConfig
+from lomanip.systems.block import as_block
 from lomanip.systems.contact import TouchdownDetector
 
 
 def phase(planned, remaining, forces, **kw):
-    det = TouchdownDetector(**kw)
+    det = as_block("contact", TouchdownDetector(**kw))
     ctx = det.CreateDefaultContext()
     det.GetInputPort("contact_phase").FixValue(ctx, np.asarray(planned, float))
     det.GetInputPort("swing_remaining").FixValue(ctx, np.asarray(remaining, float))

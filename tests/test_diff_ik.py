@@ -10,7 +10,7 @@ from lomanip.ik import IkTargets, WholeBodyIK, integrate_configuration
 from lomanip.layouts import FEET, HANDS
 from lomanip.posture import control_robot
 from lomanip.spatial import rotation_log, rotation_rpy
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.diff_ik import DifferentialIK
 
 DT = 0.002

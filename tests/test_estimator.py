@@ -6,7 +6,7 @@ import pytest
 from lomanip.dynamics import GRAVITY, omega, wrench_zmp, zmp_scale_offset_arrays
 from lomanip.posture import control_robot
 from lomanip.spatial import cross3
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.estimator import StateEstimator
 
 W = omega(0.825)

@@ -7,6 +7,7 @@ import scipy.linalg
 from lomanip.dynamics import GRAVITY, omega
 from lomanip.layouts import pack_hand_wrenches
 from lomanip.systems.filters import DiscreteLowPass
+from lomanip.systems.block import as_block
 from lomanip.systems.reduced_models import LipmZmpLagPlant
 
 
@@ -34,7 +35,7 @@ def test_lipm_plant_is_the_exact_lipm_with_zmp_lag():
     """One step of the plant equals the matrix exponential of (4)+(15) with z^c and gamma held."""
     M, h, rho, dt = 62.4, 0.825, 20.0, 0.01
     w = omega(h)
-    plant = LipmZmpLagPlant(M, h, rho, dt, com0=(0.01, 0.0), com_vel0=(0.05, 0.0), zmp0=(0.0, 0.0))
+    plant = as_block("plant", LipmZmpLagPlant(M, h, rho, dt, com0=(0.01, 0.0), com_vel0=(0.05, 0.0), zmp0=(0.0, 0.0)))
     ctx = plant.CreateDefaultContext()
     p = np.array([[0.3, 0.2, 0.9], [0.3, -0.2, 0.9]])
     f = np.array([[-30.0, 0, 100.0], [-30.0, 0, 100.0]])

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lomanip.config import FootDampingConfig
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.foot_damping import FootDampingControl
 
 DT = 0.002
@@ -41,9 +41,18 @@ def step(sys, ctx, desired, measured, outputs=()):
     return (corr, *extra) if outputs else corr
 
 
+LAYOUT = FootDampingControl(FootDampingConfig(), DT).state_layout  # the block's state groups, by name
+
+
 def state(ctx):
-    """The corrections the last tick commanded (what the feet now apply)."""
-    return ctx.get_discrete_state(0).get_value().copy()
+    """The corrections the last tick commanded (what the feet now apply): the block's state group."""
+    return np.array(ctx.get_discrete_state(0).get_value()[LAYOUT["corrections"]])
+
+
+def set_corrections(ctx, values):
+    x = ctx.get_discrete_state(0).get_value().copy()
+    x[LAYOUT["corrections"]] = values
+    ctx.SetDiscreteState(0, x)
 
 
 def test_cop_ahead_tilts_the_toe_up_and_left_lifts_the_left_edge():
@@ -159,7 +168,7 @@ def test_vertical_drift_compensation_returns_the_mean_height_offset_to_zero():
     (1 - vdc_frequency dt)^k."""
     cfg = FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0)
     sys, ctx = make(cfg)
-    ctx.SetDiscreteState(0, [0.0, 0.0, 0.0, 0.0, 0.01, 0.01])
+    set_corrections(ctx, [0.0, 0.0, 0.0, 0.0, 0.01, 0.01])
     for _ in range(1000):  # 2 s
         corr = step(sys, ctx, [wrench(fz=300.0), wrench(fz=300.0)], [wrench(fz=300.0), wrench(fz=300.0)])
     expected = 0.01 * (1.0 - cfg.vdc_frequency * DT) ** 1000
@@ -171,7 +180,7 @@ def test_a_lifted_foot_releases_its_corrections_over_the_release_period():
     cfg = FootDampingConfig(wrench_filter_period=0.0, angle_leak_period=0.0)
     sys, ctx = make(cfg)
     start = np.array([0.01, -0.02, 0.015, -0.01, 0.002, -0.002])
-    ctx.SetDiscreteState(0, start)
+    set_corrections(ctx, start)
     sys.GetInputPort("contact_phase").FixValue(ctx, [1.0, 0.0])  # the right foot lifts off
     for _ in range(25):
         corr = step(sys, ctx, [wrench(fz=600.0), np.zeros(6)], [wrench(fz=600.0), np.zeros(6)])

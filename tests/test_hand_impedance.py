@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 
 from lomanip.config import ConfigError, HandImpedanceConfig
 from lomanip.spatial import orientation_error, rotation_rpy
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.hand_impedance import HandImpedanceControl
 
 DT = 0.002

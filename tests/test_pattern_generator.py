@@ -10,7 +10,7 @@ from lomanip.config import load_scenario
 from lomanip.diagram import simulate_planner
 from lomanip.dynamics import omega
 from lomanip.preview import preview_gains
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.pattern_generator import PreviewControlPG, planned_scale_offset
 
 HAND = """

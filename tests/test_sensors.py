@@ -77,7 +77,7 @@ def test_sensor_convention_on_a_welded_link_reads_the_wrench_applied_beyond_it()
 
     from lomanip.profiles import Level, WrenchProfile
     from lomanip.systems.loads import WrenchLoads
-    from lomanip.systems.bundle import as_block
+    from lomanip.systems.block import as_block
     from lomanip.systems.sensors import ForceTorqueSensor
 
     b = DiagramBuilder()

@@ -10,7 +10,7 @@ from lomanip.config import StConfig
 from lomanip.diagram import build_reduced_loop
 from lomanip.dynamics import GRAVITY, omega, wrench_zmp, zmp_scale_offset_arrays
 from lomanip.layouts import pack_hand_wrenches
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.stabilizer import DcmStabilizer, NetFootWrench
 
 M, H = 62.4, 0.825
@@ -242,7 +242,7 @@ def test_net_wrench_with_hand_forces_balances_newton_euler():
 def test_stabilizer_diagram_wires_the_net_wrench_to_its_command_zmp():
     """Through the whole DcmStabilizer: the CoP of its net wrench is its own command ZMP."""
     st = StConfig(hand_wrench_filter_period=0.0, zmp_lag_rho=RHO)
-    sys = DcmStabilizer(st, 0.002, M, W)
+    sys = DcmStabilizer(st, 0.002, M, W, RHO)
     ctx = sys.CreateDefaultContext()
     p = np.array([[0.3, 0.25, 0.9], [0.3, -0.25, 0.9]])
     f = np.array([[-30.0, 0, 20], [-30.0, 0, 20]])
@@ -278,7 +278,7 @@ def test_a_planned_wrench_ramp_the_hands_follow_exactly_is_no_force_error():
     kg = [zmp_scale_offset_arrays(M, p, a * f_full, np.zeros((2, 3)), 0.0) for a in scale]  # linear in the force
     desired = np.array([[g[0], g[1], k] for k, g in kg]).T
     b = DiagramBuilder()
-    st_sys = b.AddSystem(DcmStabilizer(StConfig(zmp_lag_rho=RHO), dt, M, W))
+    st_sys = b.AddSystem(DcmStabilizer(StConfig(zmp_lag_rho=RHO), dt, M, W, RHO))
     hw = b.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, wrench)))
     des = b.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, desired)))
     split = b.AddSystem(Demultiplexer([2, 1]))
@@ -355,7 +355,7 @@ def test_dcm_feedback_law_for_known_inputs():
     v = {k: np.array(x, float) for k, x in values.items()}
     for on in (True, False):
         st.force_error_compensation = on
-        sys = as_block("dcm_feedback", DcmFeedback(st, 0.002, W))
+        sys = as_block("dcm_feedback", DcmFeedback(st, 0.002, W, RHO))
         ctx = sys.CreateDefaultContext()
         ctx.SetDiscreteState([0.004, -0.002])  # integral
         for k, x in values.items():
@@ -393,7 +393,7 @@ def test_dcm_error_integral_leaks_towards_zero():
     from lomanip.systems.stabilizer import DcmFeedback
 
     st = StConfig(k_i=0.5, integral_leak_period=0.5, zmp_lag_rho=RHO)
-    sys = as_block("dcm_feedback", DcmFeedback(st, 0.002, W))
+    sys = as_block("dcm_feedback", DcmFeedback(st, 0.002, W, RHO))
     ctx = sys.CreateDefaultContext()
     zeros = {"com_vel_desired": 3, "com_acc_desired": 3, "zmp_desired": 2, "gamma_desired": 2, "com_vel": 3, "zmp": 2,
              "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2, "gamma_error_high_rate": 2,

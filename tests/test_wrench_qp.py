@@ -9,9 +9,9 @@ import scipy.optimize
 
 from lomanip.dynamics import wrench_zmp
 from lomanip.geometry import convex_hull, sole_corners
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.wrench_qp import WrenchDistributionQP
-from lomanip.config import RobotConfig, WrenchQpConfig
+from lomanip.config import WrenchQpConfig
 from lomanip.wrench_distribution import WrenchDistributor, contact_wrench_cone
 
 X, Y, MU = 0.10, 0.04, 0.7
@@ -168,7 +168,7 @@ def test_single_support_uses_the_support_foot_only():
 
 
 def test_leaf_system_ports():
-    sys = as_block("qp", WrenchDistributionQP(WrenchQpConfig(friction=MU), RobotConfig(sole_half_length=X, sole_half_width=Y)))
+    sys = as_block("qp", WrenchDistributionQP(WrenchQpConfig(friction=MU), X, Y))
     ctx = sys.CreateDefaultContext()
     left = [0.0, 0.105, 0.0, 0.0, 0.0, math.radians(10)]
     right = [0.0, -0.105, 0.0, 0.0, 0.0, 0.0]

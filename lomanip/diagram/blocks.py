@@ -1,8 +1,10 @@
-"""Blocks of a diagram under one name each (the system's name, its log prefix and its label in the picture), and
-the logging of the signals each block declares (its class attributes ``LOGGED``, and ``LOGGED_FULL`` for
-``sim.log: full``)."""
+"""Blocks of a diagram under one name each (the system's name, its log prefix and its label in the picture), wired by
+signal name, and the logging of the signals each block declares (its class attributes ``LOGGED``, and
+``LOGGED_FULL`` for ``sim.log: full``)."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Multiplexer
@@ -10,33 +12,77 @@ from pydrake.systems.primitives import Multiplexer
 from lomanip.config.scenario import ScenarioConfig, dump_scenario
 from lomanip.logs import Log, versions
 from lomanip.robot.model import load_robot_model
-from lomanip.systems.bundle import as_block
+from lomanip.systems.block import as_block
 from lomanip.systems.logger import TickLogger
 
 
+@dataclass
+class BlockSpec:
+    """A block to add to a diagram: its ``name`` (its system's name, its log prefix, its label in the picture), its
+    ``system`` (a ``lomanip.systems.block.Block``, or any Drake system with named ports) and where each of its inputs
+    comes from: ``inputs`` {input port: "block.signal"}."""
+
+    name: str
+    system: object
+    inputs: dict = field(default_factory=dict)
+
+
 class Blocks:
-    """The named blocks added to ``builder``: ``add(name, system)`` (wrapped by ``as_block``), then wire by name with
-    ``out(name, port)`` / ``inp(name, port)`` / ``connect``. ``systems[name]`` is the block's own system."""
+    """The named blocks of a diagram being built. ``add(name, system, inputs)`` adds a block (its face,
+    ``as_block``) and says where its inputs come from, as "block.signal" (a signal of a block added before or after)
+    or an OutputPort; ``source(name, port)`` names a signal of a system that is not a block (the plant's), e.g.
+    "plant.robot_state"; ``connect()`` wires every input once all are added (an unknown signal is an error naming
+    it). ``systems[name]`` is a block's own system, ``faces[name]`` its named ports."""
 
     def __init__(self, builder: DiagramBuilder):
         self.builder = builder
         self.systems: dict = {}
-        self.owners: dict = {}
+        self.faces: dict = {}
+        self._sources: dict = {}
+        self._wires: list[tuple[str, str, object]] = []
 
-    def add(self, name: str, system):
-        owner = as_block(name, system)
-        self.builder.AddSystem(owner)
-        self.systems[name], self.owners[name] = system, owner
+    def add(self, name: str, system, inputs: dict | None = None):
+        if name in self.faces or name in self._sources:
+            raise ValueError(f"a block named {name!r} is in the diagram already")
+        face = as_block(name, system)
+        self.builder.AddSystem(face)
+        self.systems[name], self.faces[name] = system, face
+        self.wire(name, inputs or {})
         return system
 
-    def out(self, name: str, port: str):
-        return self.owners[name].GetOutputPort(port)
+    def wire(self, block: str, inputs: dict) -> None:
+        """More inputs of the block ``block``: {input port: "block.signal" or an OutputPort}."""
+        for port, src in inputs.items():
+            self._wires.append((block, port, src))
 
-    def inp(self, name: str, port: str):
-        return self.owners[name].GetInputPort(port)
+    def source(self, name: str, port) -> None:
+        """Name ``port`` (an OutputPort of a system that is not a block) as the signal ``name``."""
+        self._sources[name] = port
 
-    def connect(self, src: tuple[str, str], dst: tuple[str, str]) -> None:
-        self.builder.Connect(self.out(*src), self.inp(*dst))
+    def out(self, signal: str):
+        """The output port of ``signal`` ("block.signal", or a name given to ``source``)."""
+        if signal in self._sources:
+            return self._sources[signal]
+        block, _, name = signal.partition(".")
+        face = self.faces.get(block)
+        if face is None or not face.HasOutputPort(name):
+            have = sorted(self.faces) if face is None else [face.get_output_port(i).get_name()
+                                                            for i in range(face.num_output_ports())]
+            raise ValueError(f"no signal {signal!r} in the diagram ({'blocks' if face is None else block}: {have})")
+        return face.GetOutputPort(name)
+
+    def inp(self, block: str, port: str):
+        face = self.faces[block]
+        if not face.HasInputPort(port):
+            have = [face.get_input_port(i).get_name() for i in range(face.num_input_ports())]
+            raise ValueError(f"block {block!r} has no input {port!r} (it has {have})")
+        return face.GetInputPort(port)
+
+    def connect(self) -> None:
+        """Wire every input given to ``add`` (once; called when every block is in)."""
+        for block, port, src in self._wires:
+            self.builder.Connect(src if not isinstance(src, str) else self.out(src), self.inp(block, port))
+        self._wires.clear()
 
 
 def logged_signals(system, full: bool) -> tuple[str, ...]:
@@ -58,7 +104,7 @@ def add_logging(blocks: Blocks, period: float, full: bool = False, extra: dict |
             key = f"{name}.{signal}"
             if key in sizes:
                 continue
-            port = blocks.out(name, signal)
+            port = blocks.out(key)
             sizes[key] = port.size()
             sources.append(port)
     builder = blocks.builder

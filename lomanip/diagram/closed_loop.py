@@ -7,6 +7,7 @@ from __future__ import annotations
 import gc
 import math
 import time as _time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +18,7 @@ from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError
-from lomanip.diagram.blocks import Blocks, add_logging, collect_log, run_meta
+from lomanip.diagram.blocks import Blocks, BlockSpec, add_logging, collect_log, run_meta
 from lomanip.diagram.planner import add_pattern_generation
 from lomanip.diagram.setup import ScenarioSetup, scenario_setup
 from lomanip.diagram.world import World, add_world
@@ -146,131 +147,127 @@ class ClosedLoop:
         return collect_log(self.logger, run_meta(cfg, "closed_loop", self.world.robot), logger_ctx), info
 
 
-def build_closed_loop(cfg: ScenarioConfig, zmp_offset=None) -> ClosedLoop:
+def build_closed_loop(cfg: ScenarioConfig, blocks: Sequence[BlockSpec] = (), zmp_offset=None) -> ClosedLoop:
     """The plant with the robot and the object, and every block of Fig. 1 (docs/design.md), logged at the controller
-    period. ``zmp_offset``: optional Drake trajectory (2 rows) added to the ST's command ZMP (ZMP-lag
+    period, for the scenario ``cfg`` (resolved here: ``lomanip.resolve``). ``blocks``: more blocks to add to the loop
+    (a user's: each reads the loop's signals by name, "block.signal", and the signals it declares in ``LOGGED`` are
+    logged under its name). ``zmp_offset``: optional Drake trajectory (2 rows) added to the ST's command ZMP (ZMP-lag
     identification)."""
     setup = scenario_setup(cfg)
     builder = DiagramBuilder()
     world = add_world(builder, setup)
-    blocks = Blocks(builder)
-    add_pattern_generation(blocks, setup.cfg, setup.plan)
-    add_stabilization(blocks, setup, world, zmp_offset)
-    add_hand_chain(blocks, setup)
-    add_loads(blocks, setup, world)
+    loop = Blocks(builder)
+    loop.source("plant.robot_state", world.plant.get_state_output_port(world.robot.instance))
+    loop.source("plant.reaction_forces", world.plant.get_reaction_forces_output_port())
+    add_pattern_generation(loop, setup.cfg, setup.plan)
+    add_stabilization(loop, setup, world, zmp_offset)
+    add_hand_chain(loop, setup)
+    add_loads(loop, setup, world)
     if world.object is not None:
         instance = world.object.instance
-        blocks.add("object", ObjectObserver(world.plant.num_positions(instance), world.plant.num_velocities(instance)))
-        builder.Connect(world.plant.get_state_output_port(world.object.instance), blocks.inp("object", "state"))
+        loop.source("plant.object_state", world.plant.get_state_output_port(instance))
+        loop.add("object", ObjectObserver(world.plant.num_positions(instance), world.plant.num_velocities(instance)),
+                 {"state": "plant.object_state"})
+    for spec in blocks:
+        loop.add(spec.name, spec.system, spec.inputs)
+    loop.connect()
     # the joint torques the plant applied (feed-forward + its PD servos, within the effort limits), per actuator
     actuation = world.plant.get_net_actuation_output_port(world.robot.instance)
-    logger = add_logging(blocks, setup.cfg.controller.period, full=setup.cfg.sim.log == "full",
+    logger = add_logging(loop, setup.cfg.controller.period, full=setup.cfg.sim.log == "full",
                          ports={"plant.actuation": actuation})
-    return ClosedLoop(setup.cfg, builder.Build(), world, setup, blocks.systems, logger, blocks.owners)
+    return ClosedLoop(setup.cfg, builder.Build(), world, setup, loop.systems, logger, loop.faces)
 
 
-def add_stabilization(blocks: Blocks, setup: ScenarioSetup, world: World, zmp_offset=None) -> None:
+def _per_side(sides, pattern: str, source: str) -> dict:
+    """{pattern with each side: source with it}: the same wire for both feet or both hands."""
+    return {pattern.format(s): source.format(s) for s in sides}
+
+
+def add_stabilization(loop: Blocks, setup: ScenarioSetup, world: World, zmp_offset=None) -> None:
     """F/T sensors and the estimator (measured CoM, DCM, ZMP, hand wrenches), the DCM stabilizer (section V), the
     touchdown logic, the wrench-distribution QP, foot damping and the whole-body IK, which drives the plant's
     servos (through the target interpolator) with a feed-forward torque."""
     cfg, plan = setup.cfg, setup.plan
-    builder, plant, robot = blocks.builder, world.plant, world.robot
+    builder, plant, robot = loop.builder, world.plant, world.robot
     dt, w = cfg.controller.period, lipm_omega(cfg.plan.com_height)
-    joints = {f"{s}_foot": robot.sensor_joints[f"{s}_foot"] for s in FEET}
-    joints |= {f"{s}_hand": robot.sensor_joints[f"{s}_hand"] for s in HANDS}
-    blocks.add("ft", ForceTorqueSensor(plant, joints))
-    builder.Connect(plant.get_reaction_forces_output_port(), blocks.inp("ft", "reaction_forces"))
-    blocks.add("est", StateEstimator(setup.ctrl, w))
-    builder.Connect(plant.get_state_output_port(robot.instance), blocks.inp("est", "robot_state"))
-    for s in FEET:
-        blocks.connect(("ft", f"{s}_foot"), ("est", f"{s}_foot_ft"))
-    for s in HANDS:
-        blocks.connect(("ft", f"{s}_hand"), ("est", f"{s}_hand_ft"))
+    sensors = {f"{s}_foot": robot.sensor_joints[f"{s}_foot"] for s in FEET}
+    sensors |= {f"{s}_hand": robot.sensor_joints[f"{s}_hand"] for s in HANDS}
+    loop.add("ft", ForceTorqueSensor(plant, sensors), {"reaction_forces": "plant.reaction_forces"})
+    loop.add("est", StateEstimator(setup.ctrl, w), {
+        "robot_state": "plant.robot_state",
+        **_per_side(FEET, "{}_foot_ft", "ft.{}_foot"), **_per_side(HANDS, "{}_hand_ft", "ft.{}_hand")})
 
-    blocks.add("st", DcmStabilizer(cfg.st, dt, setup.mass, w))
-    for st_port, pg_port in (("com_desired", "com"), ("com_vel_desired", "com_vel"), ("com_acc_desired", "com_acc"),
-                             ("zmp_desired", "zmp"), ("kappa_desired", "kappa"), ("gamma_desired", "gamma")):
-        blocks.connect(("pg", pg_port), ("st", st_port))
-    for name in ("com", "com_vel", "zmp", "hand_wrenches"):
-        blocks.connect(("est", name), ("st", name))
     offset = ConstantVectorSource(np.zeros(2)) if zmp_offset is None else TrajectorySource(zmp_offset)
-    blocks.add("zmp_offset", offset)
-    builder.Connect(offset.get_output_port(), blocks.inp("st", "zmp_command_offset"))
-
-    blocks.add("contact", TouchdownDetector(cfg.sim.touchdown_window, cfg.sim.touchdown_force))
-    for name in ("contact_phase", "swing_remaining"):
-        blocks.connect(("ref", name), ("contact", name))
-    blocks.connect(("est", "foot_forces"), ("contact", "foot_forces"))
-
-    blocks.add("qp", WrenchDistributionQP(cfg.qp, cfg.robot, ankles_in_soles(setup.model)))
-    blocks.connect(("st", "net_wrench"), ("qp", "net_wrench"))
-    blocks.connect(("contact", "contact_phase"), ("qp", "contact_phase"))
-    blocks.add("damping", FootDampingControl(cfg.damping, dt))
-    blocks.connect(("contact", "contact_phase"), ("damping", "contact_phase"))
-    for s in FEET:
-        blocks.connect(("ref", f"{s}_foot_pose"), ("qp", f"{s}_foot_pose"))
-        blocks.connect(("ref", f"{s}_foot_pose"), ("damping", f"{s}_foot_pose"))
-        blocks.connect(("ref", f"{s}_foot_velocity"), ("damping", f"{s}_foot_velocity"))
-        blocks.connect(("qp", f"{s}_foot_wrench_sole"), ("damping", f"{s}_foot_wrench_desired"))
-        blocks.connect(("est", f"{s}_foot_wrench_sole"), ("damping", f"{s}_foot_wrench_measured"))
-
-    blocks.add("ik", DifferentialIK(setup.ctrl, cfg.ik, dt, setup.q0, setup.q_posture,
-                                    np.array([*plan.ext_zmp[0], plan.com_height])))
-    for name in ("com_target", "com_vel_target", "com_acc_command"):
-        blocks.connect(("st", name), ("ik", name))
-    for s in FEET:
-        blocks.connect(("damping", f"{s}_foot_pose_command"), ("ik", f"{s}_foot_pose"))
-        blocks.connect(("damping", f"{s}_foot_velocity_command"), ("ik", f"{s}_foot_velocity"))
-        blocks.connect(("est", f"{s}_sole_pose"), ("ik", f"{s}_sole_measured"))
-        blocks.connect(("qp", f"{s}_foot_wrench"), ("ik", f"{s}_foot_wrench"))
-    blocks.connect(("contact", "contact_phase"), ("ik", "contact_phase"))
-    blocks.connect(("st", "hand_wrenches_filtered"), ("ik", "hand_wrenches"))
-    builder.Connect(blocks.out("ik", "feedforward_torque"), plant.get_actuation_input_port(robot.instance))
+    loop.add("zmp_offset", offset)
+    loop.add("st", DcmStabilizer(cfg.st, dt, cfg.robot.mass, w, cfg.st.zmp_lag_rho), {
+        "com_desired": "pg.com", "com_vel_desired": "pg.com_vel", "com_acc_desired": "pg.com_acc",
+        "zmp_desired": "pg.zmp", "kappa_desired": "pg.kappa", "gamma_desired": "pg.gamma",
+        "com": "est.com", "com_vel": "est.com_vel", "zmp": "est.zmp", "hand_wrenches": "est.hand_wrenches",
+        "zmp_command_offset": "zmp_offset.y0"})
+    loop.add("contact", TouchdownDetector(cfg.sim.touchdown_window, cfg.sim.touchdown_force), {
+        "contact_phase": "ref.contact_phase", "swing_remaining": "ref.swing_remaining",
+        "foot_forces": "est.foot_forces"})
+    loop.add("qp", WrenchDistributionQP(cfg.qp, cfg.robot.sole_half_length, cfg.robot.sole_half_width,
+                                        ankles_in_soles(setup.model)), {
+        "net_wrench": "st.net_wrench", "contact_phase": "contact.contact_phase",
+        **_per_side(FEET, "{}_foot_pose", "ref.{}_foot_pose")})
+    loop.add("damping", FootDampingControl(cfg.damping, dt), {
+        "contact_phase": "contact.contact_phase",
+        **_per_side(FEET, "{}_foot_pose", "ref.{}_foot_pose"),
+        **_per_side(FEET, "{}_foot_velocity", "ref.{}_foot_velocity"),
+        **_per_side(FEET, "{}_foot_wrench_desired", "qp.{}_foot_wrench_sole"),
+        **_per_side(FEET, "{}_foot_wrench_measured", "est.{}_foot_wrench_sole")})
+    loop.add("ik", DifferentialIK(setup.ctrl, cfg.ik, dt, setup.q0, setup.q_posture,
+                                  np.array([*plan.ext_zmp[0], plan.com_height])), {
+        "com_target": "st.com_target", "com_vel_target": "st.com_vel_target", "com_acc_command": "st.com_acc_command",
+        "contact_phase": "contact.contact_phase", "hand_wrenches": "st.hand_wrenches_filtered",
+        **_per_side(FEET, "{}_foot_pose", "damping.{}_foot_pose_command"),
+        **_per_side(FEET, "{}_foot_velocity", "damping.{}_foot_velocity_command"),
+        **_per_side(FEET, "{}_sole_measured", "est.{}_sole_pose"),
+        **_per_side(FEET, "{}_foot_wrench", "qp.{}_foot_wrench")})
+    builder.Connect(loop.out("ik.feedforward_torque"), plant.get_actuation_input_port(robot.instance))
     if cfg.ik.servo_interpolation:
-        blocks.add("servo", ServoTargetInterpolator(plant.num_actuated_dofs(robot.instance), dt, cfg.sim.time_step))
-        blocks.connect(("ik", "desired_state"), ("servo", "desired_state"))
-        builder.Connect(blocks.out("servo", "desired_state"), plant.get_desired_state_input_port(robot.instance))
+        loop.add("servo", ServoTargetInterpolator(plant.num_actuated_dofs(robot.instance), dt, cfg.sim.time_step),
+                 {"desired_state": "ik.desired_state"})
+        builder.Connect(loop.out("servo.desired_state"), plant.get_desired_state_input_port(robot.instance))
     else:
-        builder.Connect(blocks.out("ik", "desired_state"), plant.get_desired_state_input_port(robot.instance))
+        builder.Connect(loop.out("ik.desired_state"), plant.get_desired_state_input_port(robot.instance))
 
 
-def add_hand_chain(blocks: Blocks, setup: ScenarioSetup) -> None:
+def add_hand_chain(loop: Blocks, setup: ScenarioSetup) -> None:
     """Which hands have a task, and the hand impedance between their references and the IK (or the references
     straight to the IK when it is off or no hand has a task)."""
     active = setup.active_hands
-    blocks.add("hands_active", ConstantVectorSource(active))
-    blocks.connect(("hands_active", "y0"), ("ik", "hands_active"))
+    loop.add("hands_active", ConstantVectorSource(active))
+    loop.wire("ik", {"hands_active": "hands_active.y0"})
     if setup.cfg.hand_impedance.enabled and any(active):
-        blocks.add("impedance", HandImpedanceControl(setup.cfg.hand_impedance, setup.cfg.controller.period))
-        blocks.connect(("est", "hand_wrenches"), ("impedance", "hand_wrenches"))
-        blocks.connect(("hands_active", "y0"), ("impedance", "hands_active"))
-        for s in HANDS:
-            blocks.connect(("ref", f"{s}_hand_pose"), ("impedance", f"{s}_hand_pose"))
-            blocks.connect(("ref", f"{s}_hand_wrench"), ("impedance", f"{s}_hand_wrench"))
-            blocks.connect(("impedance", f"{s}_hand_pose_command"), ("ik", f"{s}_hand_pose"))
+        loop.add("impedance", HandImpedanceControl(setup.cfg.hand_impedance, setup.cfg.controller.period), {
+            "hand_wrenches": "est.hand_wrenches", "hands_active": "hands_active.y0",
+            **_per_side(HANDS, "{}_hand_pose", "ref.{}_hand_pose"),
+            **_per_side(HANDS, "{}_hand_wrench", "ref.{}_hand_wrench")})
+        loop.wire("ik", _per_side(HANDS, "{}_hand_pose", "impedance.{}_hand_pose_command"))
     else:
-        for s in HANDS:
-            blocks.connect(("ref", f"{s}_hand_pose"), ("ik", f"{s}_hand_pose"))
+        loop.wire("ik", _per_side(HANDS, "{}_hand_pose", "ref.{}_hand_pose"))
 
 
-def add_loads(blocks: Blocks, setup: ScenarioSetup, world: World) -> None:
+def add_loads(loop: Blocks, setup: ScenarioSetup, world: World) -> None:
     """External wrenches as ExternallyAppliedSpatialForces: ``sim.loads`` on robot bodies, and the hand tasks'
     reference and disturbance profiles at their grippers (where the wrist F/T reads them)."""
     cfg, plant, robot = setup.cfg, world.plant, world.robot
     sources = []
     loads = body_loads(cfg, plant, robot)
     if loads:
-        sources.append(blocks.add("loads", WrenchLoads(loads, cfg.sim.time_step, cfg.duration + 1.0)))
+        sources.append(loop.add("loads", WrenchLoads(loads, cfg.sim.time_step, cfg.duration + 1.0)))
     hands = hand_loads(setup, robot)
     if hands:
-        sources.append(blocks.add("hand_loads", WrenchLoads(hands, cfg.sim.time_step, cfg.duration + 1.0)))
+        sources.append(loop.add("hand_loads", WrenchLoads(hands, cfg.sim.time_step, cfg.duration + 1.0)))
     if len(sources) == 1:
-        blocks.builder.Connect(sources[0].get_output_port(), plant.get_applied_spatial_force_input_port())
+        loop.builder.Connect(sources[0].get_output_port(), plant.get_applied_spatial_force_input_port())
     elif len(sources) > 1:
-        mux = blocks.builder.AddNamedSystem("applied_forces", ExternallyAppliedSpatialForceMultiplexer(len(sources)))
+        mux = loop.builder.AddNamedSystem("applied_forces", ExternallyAppliedSpatialForceMultiplexer(len(sources)))
         for i, src in enumerate(sources):
-            blocks.builder.Connect(src.get_output_port(), mux.get_input_port(i))
-        blocks.builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
+            loop.builder.Connect(src.get_output_port(), mux.get_input_port(i))
+        loop.builder.Connect(mux.get_output_port(), plant.get_applied_spatial_force_input_port())
 
 
 def body_loads(cfg: ScenarioConfig, plant, robot) -> list:

@@ -31,9 +31,8 @@ def add_pattern_generation(blocks: Blocks, cfg: ScenarioConfig, plan: ReferenceP
     gains = preview_gains(cfg.controller.period, plan.omega, cfg.pg.horizon, cfg.pg.Q, cfg.pg.R)
     c0 = initial_com(plan.kappa[0], plan.gamma[0], plan.zmp[0], cfg.pg.kappa, cfg.pg.hand_wrenches)
     blocks.add("ref", ReferenceGenerator(plan))
-    blocks.add("pg", PreviewControlPG(gains, plan.com_height, c0, cfg.pg.kappa, cfg.pg.hand_wrenches))
-    for name in ("zmp_ref_horizon", "kappa_horizon", "gamma_horizon"):
-        blocks.connect(("ref", name), ("pg", name))
+    blocks.add("pg", PreviewControlPG(gains, plan.com_height, c0, cfg.pg.kappa, cfg.pg.hand_wrenches),
+               {name: f"ref.{name}" for name in ("zmp_ref_horizon", "kappa_horizon", "gamma_horizon")})
 
 
 def build_planner(cfg: ScenarioConfig) -> Planner:
@@ -41,6 +40,7 @@ def build_planner(cfg: ScenarioConfig) -> Planner:
     setup = scenario_setup(cfg)
     blocks = Blocks(DiagramBuilder())
     add_pattern_generation(blocks, setup.cfg, setup.plan)
+    blocks.connect()
     logger = add_logging(blocks, setup.cfg.controller.period, extra={"pg": PreviewControlPG.LOGGED_FULL})
     return Planner(blocks.builder.Build(), setup.plan, logger)
 

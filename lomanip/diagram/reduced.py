@@ -7,10 +7,14 @@ from dataclasses import dataclass
 
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
 from lomanip.diagram.blocks import Blocks, add_logging, collect_log
+from lomanip.dynamics import omega as lipm_omega
 from lomanip.logs import Log
 from lomanip.systems.logger import TickLogger
+from lomanip.systems.reduced_models import HandWrenchSource, LipmZmpLagPlant
+from lomanip.systems.stabilizer import DcmStabilizer
 
 
 @dataclass
@@ -45,20 +49,15 @@ def build_reduced_loop(
     plant_dt: float | None = None,
 ) -> ReducedLoop:
     """PG stand-in (constant desired signals) -> DcmStabilizer -> LipmZmpLagPlant -> back, with hand wrenches from
-    ``hand_wrenches_fn(t)`` acting on the plant and measured by the ST. Logs plant and ST signals every ``dt``."""
-    from pydrake.systems.primitives import ConstantVectorSource
-
-    from lomanip.dynamics import omega as lipm_omega
-    from lomanip.systems.reduced_models import HandWrenchSource, LipmZmpLagPlant
-    from lomanip.systems.stabilizer import DcmStabilizer
-
+    ``hand_wrenches_fn(t)`` acting on the plant and measured by the ST (whose ZMP lag model is ``st.zmp_lag_rho``;
+    the plant's is ``rho_plant``). Logs plant and ST signals every ``dt``."""
     w = lipm_omega(com_height)
     b = DiagramBuilder()
     blocks = Blocks(b)
     plant = blocks.add("plant", LipmZmpLagPlant(mass, com_height, rho_plant, plant_dt or dt, com0, com_vel0,
-                                                zmp0=zmp_desired))
-    st_sys = blocks.add("st", DcmStabilizer(st, dt, mass, w))
-    hands = b.AddNamedSystem("hands", HandWrenchSource(hand_wrenches_fn))
+                                                zmp0=zmp_desired), {"zmp_command": "st.zmp_command",
+                                                                    "hand_wrenches": "hands.hand_wrenches"})
+    blocks.add("hands", HandWrenchSource(hand_wrenches_fn))
     desired = {
         "com_desired": [*com_desired, com_height],
         "com_vel_desired": [0.0, 0.0, 0.0],
@@ -69,13 +68,11 @@ def build_reduced_loop(
         "zmp_command_offset": [0.0, 0.0],
     }
     for name, value in desired.items():
-        src = b.AddNamedSystem(f"pg_{name}", ConstantVectorSource(value))
-        b.Connect(src.get_output_port(), blocks.inp("st", name))
-    for name in ("com", "com_vel", "zmp"):
-        blocks.connect(("plant", name), ("st", name))
-    b.Connect(hands.get_output_port(), blocks.inp("st", "hand_wrenches"))
-    b.Connect(hands.get_output_port(), blocks.inp("plant", "hand_wrenches"))
-    blocks.connect(("st", "zmp_command"), ("plant", "zmp_command"))
+        blocks.add(f"pg_{name}", ConstantVectorSource(value))
+    st_sys = blocks.add("st", DcmStabilizer(st, dt, mass, w, st.zmp_lag_rho), {
+        **{name: f"pg_{name}.y0" for name in desired}, "com": "plant.com", "com_vel": "plant.com_vel",
+        "zmp": "plant.zmp", "hand_wrenches": "hands.hand_wrenches"})
+    blocks.connect()
     channels = {
         "plant": ("com", "com_vel", "zmp", "dcm"),
         "st": ("zmp_command", "dcm_error", "com_target", "dcm_target", "gamma_error", "gamma_error_low",

@@ -12,12 +12,11 @@ Output: ``contact_phase`` 2 (1.0 in contact).
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
-
 from lomanip.config.sim import SimConfig
+from lomanip.systems.block import Block
 
 
-class TouchdownDetector(LeafSystem):
+class TouchdownDetector(Block):
     """Defaults: the scenario defaults ``sim.touchdown_window`` and ``sim.touchdown_force`` (lomanip.config.SimConfig)."""
 
     def __init__(self, window: float = SimConfig.touchdown_window, min_force: float = SimConfig.touchdown_force):
@@ -25,16 +24,10 @@ class TouchdownDetector(LeafSystem):
         if window < 0.0 or min_force < 0.0:
             raise ValueError(f"TouchdownDetector: window and min_force must be >= 0, got {window}, {min_force}")
         self._window, self._min_force = window, min_force
-        self._planned = self.DeclareVectorInputPort("contact_phase", 2)
-        self._remaining = self.DeclareVectorInputPort("swing_remaining", 2)
-        self._forces = self.DeclareVectorInputPort("foot_forces", 2)
-        self.DeclareVectorOutputPort("contact_phase", 2, self._calc, prerequisites_of_calc={self.all_input_ports_ticket()})
+        self.declare(inputs={"contact_phase": 2, "swing_remaining": 2, "foot_forces": 2},
+                     outputs={"contact_phase": 2}, depends=("inputs",))
 
-    def _calc(self, context, output):
-        planned = self._planned.Eval(context)
-        remaining = self._remaining.Eval(context)
-        forces = self._forces.Eval(context)
-        v = output.get_mutable_value()
-        for i in range(2):
-            early = remaining[i] <= self._window and forces[i] > self._min_force
-            v[i] = 1.0 if planned[i] > 0.5 or early else 0.0
+    def calc(self, context, u, x, y):
+        planned, remaining, forces = u.contact_phase, u.swing_remaining, u.foot_forces
+        y.contact_phase = [1.0 if planned[i] > 0.5 or (remaining[i] <= self._window and forces[i] > self._min_force)
+                           else 0.0 for i in range(2)]

@@ -18,17 +18,15 @@ The arithmetic is per float (a tick's few hundred operations cost less as Python
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
-
 from lomanip import dynamics
 from lomanip.layouts import FEET, HANDS
 from lomanip.robot.plant import Robot
 from lomanip.spatial import angles_of_entries, cross_floats
-from lomanip.systems.bundle import declare_bundle, declare_inputs
+from lomanip.systems.block import Block
 
 LOADED = 10.0  # N: a foot carrying less is not used for the ZMP
 
-SIZES = {
+OUTPUTS = {
     "com": 3,
     "com_vel": 3,
     "dcm": 2,
@@ -60,7 +58,7 @@ def _transform(r00, r01, r02, r10, r11, r12, r20, r21, r22, v, p=(0.0, 0.0, 0.0)
             p[2] + r20 * v[0] + r21 * v[1] + r22 * v[2])
 
 
-class StateEstimator(LeafSystem):
+class StateEstimator(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("com", "dcm", "zmp", "foot_forces", "hand_wrenches", "gamma", "base_pose", "left_sole_pose",
               "right_sole_pose")
@@ -74,26 +72,27 @@ class StateEstimator(LeafSystem):
         self._ctx = plant.CreateDefaultContext()
         self._omega = omega
         self._mass = robot.mass
-        nx = plant.num_positions() + plant.num_velocities()
-        self._nx = nx
-        sizes = {"robot_state": nx} | {f"{s}_foot_ft": 6 for s in FEET} | {f"{s}_hand_ft": 6 for s in HANDS}
-        _, self._inputs = declare_inputs(self, sizes)
+        inputs = {"robot_state": plant.num_positions() + plant.num_velocities()}
+        inputs |= {f"{s}_foot_ft": 6 for s in FEET} | {f"{s}_hand_ft": 6 for s in HANDS}
+        self.declare(inputs=inputs, outputs=OUTPUTS, depends=("inputs",), views={"inputs": "array"})
+        self._foot_ft = [self.input_layout[f"{s}_foot_ft"] for s in FEET]
+        self._hand_ft = [self.input_layout[f"{s}_hand_ft"] for s in HANDS]
         self._sole_offset = [tuple(float(c) for c in robot.model.feet[s].sole_offset) for s in FEET]
         self._grip_offset = [tuple(float(c) for c in robot.model.hands[s].gripper_offset) for s in HANDS]
         self._foot_frames = [robot.foot_bodies[s].body_frame() for s in FEET]
         self._hand_frames = [robot.hand_bodies[s].body_frame() for s in HANDS]
         self._base_frame = robot.base_body.body_frame()
-        self.layout, self._bundle = declare_bundle(self, SIZES, self._calc, {self.all_input_ports_ticket()})
 
-    def _calc(self, context, output):
-        plant, ctx, nx = self._plant, self._ctx, self._nx
-        u = self._inputs.Eval(context)
-        plant.SetPositionsAndVelocities(ctx, u[:nx])
-        ft = u[nx:].tolist()  # left, right foot, left, right hand (torque, force in the sensor frame)
+    def calc(self, context, u, x, y):
+        plant, ctx = self._plant, self._ctx
+        plant.SetPositionsAndVelocities(ctx, u.robot_state)
+        readings = u.array.tolist()  # (torque, force) in each sensor frame
         cx, cy, cz = plant.CalcCenterOfMassPositionInWorld(ctx).tolist()
         vx, vy, vz = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx).tolist()
         w = self._omega
-        out = [cx, cy, cz, vx, vy, vz, cx + vx / w, cy + vy / w]  # com, com_vel, dcm (6)
+        y.com = (cx, cy, cz)
+        y.com_vel = (vx, vy, vz)
+        y.dcm = (cx + vx / w, cy + vy / w)  # (6)
         # feet: the ground's wrench at the sole centre (sole frame), the sole pose, the CoP, the net wrench
         nx_ = ny_ = nz_ = fx_ = fy_ = fz_ = 0.0
         wrench_sole, poses, cops, fz = [], [], [], []
@@ -101,45 +100,43 @@ class StateEstimator(LeafSystem):
             (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
                 self._foot_frames[i].CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
             R, p = (r00, r01, r02, r10, r11, r12, r20, r21, r22), (px, py, pz)
-            reading = ft[6 * i : 6 * i + 6]
+            reading = readings[self._foot_ft[i]]
             off = self._sole_offset[i]
             sx, sy, sz = _moment_about(reading, off)  # at the sole centre
             fz_i = reading[5]
-            wrench_sole += (sx, sy, sz, *reading[3:])
+            wrench_sole.append((sx, sy, sz, *reading[3:]))
             qx, qy, qz = _transform(*R, off, p)  # the sole centre in world
-            poses += (qx, qy, qz) + angles_of_entries(r00, r10, r20, r21, r22)
+            poses.append((qx, qy, qz) + angles_of_entries(r00, r10, r20, r21, r22))
             fz.append(fz_i)
             if fz_i > LOADED:
-                cops += _transform(*R, (-sy / fz_i, sx / fz_i, 0.0), (qx, qy, qz))[:2]  # the CoP, from the sole frame
+                cops.append(_transform(*R, (-sy / fz_i, sx / fz_i, 0.0), (qx, qy, qz))[:2])  # the CoP
                 wx, wy, wz = _transform(*R, reading[3:])
                 # moment about the world origin: R tau + p x f_w
                 mx, my, mz = _transform(*R, reading[:3], cross_floats(p, (wx, wy, wz)))
                 nx_, ny_, nz_ = nx_ + mx, ny_ + my, nz_ + mz
                 fx_, fy_, fz_ = fx_ + wx, fy_ + wy, fz_ + wz
             else:
-                cops += (qx, qy)
-        zmp = (-ny_ / fz_, nx_ / fz_) if fz_ > LOADED else (cx, cy)  # wrench_zmp on the floor plane
+                cops.append((qx, qy))
+        y.zmp = (-ny_ / fz_, nx_ / fz_) if fz_ > LOADED else (cx, cy)  # wrench_zmp on the floor plane
+        y.left_cop, y.right_cop = cops
+        y.left_foot_wrench_sole, y.right_foot_wrench_sole = wrench_sole
+        y.foot_forces = fz
+        y.left_sole_pose, y.right_sole_pose = poses
         # hands: position of the gripper point, moment about it and force, in world
         hands = []
         for i in range(2):
             (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
                 self._hand_frames[i].CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
-            reading = ft[12 + 6 * i : 18 + 6 * i]
+            reading = readings[self._hand_ft[i]]
             off = self._grip_offset[i]
             R = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
             hands.append((_transform(*R, off, (px, py, pz)),  # the gripper point
                           _transform(*R, _moment_about(reading, off)),  # the moment about it
                           _transform(*R, reading[3:])))  # the force
+        y.hand_wrenches = [c for p, n, f in hands for c in (*p, *n, *f)]
         kappa, gx, gy = dynamics.zmp_scale_offset_floats(self._mass, hands)  # (3d)-(3f)
+        y.gamma = (gx, gy)
+        y.kappa = kappa
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = (
             self._base_frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist())
-        # in the order of SIZES
-        out += zmp
-        out += cops
-        out += wrench_sole
-        out += fz
-        for p, n, f in hands:
-            out += p + n + f
-        out += (gx, gy, kappa, px, py, pz) + angles_of_entries(r00, r10, r20, r21, r22)
-        out += poses
-        output.get_mutable_value()[:] = out
+        y.base_pose = (px, py, pz) + angles_of_entries(r00, r10, r20, r21, r22)

@@ -22,13 +22,11 @@ in the same tick (no discrete stage of delay between the QP and the IK).
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
-
 from lomanip.config.controller import FootDampingConfig
 from lomanip.dcm_control import decay_factor, low_pass_floats, low_pass_gain
 from lomanip.spatial import angles_of_entries, rpy_entries
 from lomanip.layouts import FEET
-from lomanip.systems.bundle import declare_bundle, declare_inputs
+from lomanip.systems.block import Block
 
 
 def damping_step(cfg: FootDampingConfig, dt: float, corr, contact, desired, measured) -> tuple[list, list]:
@@ -71,48 +69,40 @@ def damping_step(cfg: FootDampingConfig, dt: float, corr, contact, desired, meas
     return new, rate
 
 
-class FootDampingControl(LeafSystem):
+class FootDampingControl(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ()
     LOGGED_FULL = ("corrections",)
-    INPUTS = {"left_foot_pose": 6, "right_foot_pose": 6, "left_foot_velocity": 6, "right_foot_velocity": 6,
-              "contact_phase": 2, "left_foot_wrench_desired": 6, "right_foot_wrench_desired": 6,
-              "left_foot_wrench_measured": 6, "right_foot_wrench_measured": 6}
 
     def __init__(self, cfg: FootDampingConfig, dt: float):
         super().__init__()
         cfg.validate("damping")
         self.cfg, self._dt = cfg, dt
         self._a = low_pass_gain(dt, cfg.wrench_filter_period)
-        _, self._inputs = declare_inputs(self, self.INPUTS)
-        self._corr = self.DeclareDiscreteState(6)
-        self._filt = self.DeclareDiscreteState(12)
-        self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
-        sizes = {f"{f}_foot_pose_command": 6 for f in FEET}
-        sizes |= {f"{f}_foot_velocity_command": 6 for f in FEET}
-        sizes["corrections"] = 6
-        sizes["filtered_wrenches"] = 12  # the state the tick's update keeps, with the corrections
+        inputs = {f"{f}_foot_pose": 6 for f in FEET} | {f"{f}_foot_velocity": 6 for f in FEET}
+        inputs |= {"contact_phase": 2} | {f"{f}_foot_wrench_desired": 6 for f in FEET}
+        inputs |= {f"{f}_foot_wrench_measured": 6 for f in FEET}
+        outputs = {f"{f}_foot_pose_command": 6 for f in FEET} | {f"{f}_foot_velocity_command": 6 for f in FEET}
+        # the state the tick's update keeps: the corrections and the measured wrenches' low-pass
+        outputs |= {"corrections": 6, "filtered_wrenches": 12}
         # the outputs are this tick's step from this tick's wrenches (no extra tick of latency into the IK)
-        prereq = {self.discrete_state_ticket(self._corr), self.discrete_state_ticket(self._filt),
-                  self.all_input_ports_ticket()}
-        self._layout, self._bundle = declare_bundle(self, sizes, self._calc_bundle, prereq)
+        self.declare(inputs=inputs, outputs=outputs, state={"corrections": 6, "filtered_wrenches": 12}, period=dt)
 
-    def _update(self, context, discrete_state):
-        out = self._bundle.Eval(context)
-        discrete_state.get_mutable_vector(self._corr).get_mutable_value()[:] = out[self._layout["corrections"]]
-        discrete_state.get_mutable_vector(self._filt).get_mutable_value()[:] = out[self._layout["filtered_wrenches"]]
+    def update(self, context, u, x, x_next):
+        y = self.outputs_of(context)
+        x_next.corrections = y.corrections
+        x_next.filtered_wrenches = y.filtered_wrenches
 
-    def _calc_bundle(self, context, output):
-        u = self._inputs.Eval(context).tolist()
-        contact = (u[24] > 0.5, u[25] > 0.5)
-        desired, measured = u[26:38], u[38:50]
+    def calc(self, context, u, x, y):
+        contact = (u.contact_phase[0] > 0.5, u.contact_phase[1] > 0.5)
+        desired = u.left_foot_wrench_desired + u.right_foot_wrench_desired
+        measured = u.left_foot_wrench_measured + u.right_foot_wrench_measured
         # the measured wrenches' low-pass, exact over the tick
-        filt = low_pass_floats(context.get_discrete_state(self._filt).get_value().tolist(), measured, self._a)
-        corr, rate = damping_step(self.cfg, self._dt, context.get_discrete_state(self._corr).get_value().tolist(),
-                                  contact, desired, filt)
+        filt = low_pass_floats(x.filtered_wrenches, measured, self._a)
+        corr, rate = damping_step(self.cfg, self._dt, x.corrections, contact, desired, filt)
         poses, vels = [], []
-        for i in range(2):
-            ref, vel = u[6 * i : 6 * i + 6], u[12 + 6 * i : 18 + 6 * i]
+        for i, (ref, vel) in enumerate(((u.left_foot_pose, u.left_foot_velocity),
+                                        (u.right_foot_pose, u.right_foot_velocity))):
             (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rpy_entries(ref[3:])
             roll, pitch = corr[2 * i], corr[2 * i + 1]
             if roll == 0.0 and pitch == 0.0:
@@ -122,10 +112,11 @@ class FootDampingControl(LeafSystem):
                 rpy = angles_of_entries(r00 * t00 + r01 * t10 + r02 * t20, r10 * t00 + r11 * t10 + r12 * t20,
                                         r20 * t00 + r21 * t10 + r22 * t20, r20 * t01 + r21 * t11 + r22 * t21,
                                         r20 * t02 + r21 * t12 + r22 * t22)
-            poses += ref[:3]
-            poses[-1] += corr[4 + i]
-            poses += rpy
+            poses.append((ref[0], ref[1], ref[2] + corr[4 + i], *rpy))
             wr, wp = rate[2 * i], rate[2 * i + 1]  # the tilt rate, in world: R_ref (wr, wp, 0)
-            vels += (vel[0], vel[1], vel[2] + rate[4 + i], vel[3] + r00 * wr + r01 * wp, vel[4] + r10 * wr + r11 * wp,
-                     vel[5] + r20 * wr + r21 * wp)
-        output.get_mutable_value()[:] = poses + vels + corr + filt
+            vels.append((vel[0], vel[1], vel[2] + rate[4 + i], vel[3] + r00 * wr + r01 * wp,
+                         vel[4] + r10 * wr + r11 * wp, vel[5] + r20 * wr + r21 * wp))
+        y.left_foot_pose_command, y.right_foot_pose_command = poses
+        y.left_foot_velocity_command, y.right_foot_velocity_command = vels
+        y.corrections = corr
+        y.filtered_wrenches = filt

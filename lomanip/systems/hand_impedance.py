@@ -10,19 +10,19 @@ exactly at the controller period, its wrench error held over the tick).
 Inputs: ``{left,right}_hand_pose`` 6 (reference, world xyz rpy), ``{left,right}_hand_wrench`` 6 (planned, world,
 moment then force), ``hand_wrenches`` 18 (measured, world: per hand position, moment, force), ``hands_active`` 2.
 Outputs: ``{left,right}_hand_pose_command`` 6, ``offsets`` 12 (p of each hand, hand frame).
+State: per hand (left then right) the offset p, its rate dp and the filtered measured wrench (moment, force).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
-from pydrake.systems.framework import LeafSystem
 
 from lomanip.config.controller import HandImpedanceConfig
 from lomanip.dcm_control import low_pass_step
 from lomanip.layouts import HANDS, unpack_hand_wrenches
 from lomanip.spatial import clamp, rotation_exp, rotation_rpy, rpy_from_rotation
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.block import Block
 
 
 def impedance_gains(cfg: HandImpedanceConfig) -> tuple[np.ndarray, ...]:
@@ -53,7 +53,7 @@ def impedance_step(cfg: HandImpedanceConfig, transition: tuple, p: np.ndarray, d
     return clamp(p_new, -cfg.max_offset, cfg.max_offset), dp_new
 
 
-class HandImpedanceControl(LeafSystem):
+class HandImpedanceControl(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("offsets",)
     LOGGED_FULL = ()
@@ -62,48 +62,42 @@ class HandImpedanceControl(LeafSystem):
         super().__init__()
         cfg.validate("hand_impedance")
         self.cfg, self._dt = cfg, dt
-        self._pose = [self.DeclareVectorInputPort(f"{h}_hand_pose", 6) for h in HANDS]
-        self._ref = [self.DeclareVectorInputPort(f"{h}_hand_wrench", 6) for h in HANDS]
-        self._meas = self.DeclareVectorInputPort("hand_wrenches", 18)
-        self._active = self.DeclareVectorInputPort("hands_active", 2)
-        self._x = self.DeclareDiscreteState(36)  # per hand: p (6), dp (6), filtered measured wrench (6)
-        self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
         self._transition = impedance_transition(cfg, dt)
-        prereq = {self.discrete_state_ticket(self._x), self._pose[0].ticket(), self._pose[1].ticket()}
-        sizes = {f"{h}_hand_pose_command": 6 for h in HANDS} | {"offsets": 12}
-        self._layout, _ = declare_bundle(self, sizes, self._calc_bundle, prereq)
+        inputs = {f"{h}_hand_pose": 6 for h in HANDS} | {f"{h}_hand_wrench": 6 for h in HANDS}
+        inputs |= {"hand_wrenches": 18, "hands_active": 2}
+        outputs = {f"{h}_hand_pose_command": 6 for h in HANDS} | {"offsets": 12}
+        self.declare(inputs=inputs, outputs=outputs, state={"offset": 12, "rate": 12, "filtered_wrench": 12},
+                     period=dt, views={"inputs": "array", "state": "array", "outputs": "array"})
 
-    def _update(self, context, discrete_state):
-        x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
-        new = np.zeros((2, 3, 6))  # an inactive hand (or the block disabled) rests at p = dp = 0
-        active = self._active.Eval(context) > 0.5 if self.cfg.enabled else np.zeros(2, bool)
+    def update(self, context, u, x, x_next):
+        # an inactive hand (or the block disabled) rests at p = dp = 0
+        p, dp, filt = np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6))
+        active = u.hands_active > 0.5 if self.cfg.enabled else np.zeros(2, bool)
         if active.any():
-            _, n_meas, f_meas = unpack_hand_wrenches(self._meas.Eval(context))
+            _, n_meas, f_meas = unpack_hand_wrenches(u.hand_wrenches)
             measured = np.concatenate([n_meas, f_meas], axis=1)  # per hand (moment, force), world
-            filt = low_pass_step(x[:, 2], measured, self._dt, self.cfg.wrench_filter_period)
+            filt = low_pass_step(x.filtered_wrench.reshape(2, 6), measured, self._dt, self.cfg.wrench_filter_period)
             err = np.zeros((2, 6))
-            for i in (0, 1):
+            for i, (pose, planned) in enumerate(((u.left_hand_pose, u.left_hand_wrench),
+                                                 (u.right_hand_pose, u.right_hand_wrench))):
                 if active[i]:
-                    R = rotation_rpy(self._pose[i].Eval(context)[3:])
+                    R = rotation_rpy(pose[3:])
                     # R^T (filtered - planned) for the moment and the force: the error in the hand frame
-                    err[i] = ((filt[i] - self._ref[i].Eval(context)).reshape(2, 3) @ R).ravel()
-            new[:, 0], new[:, 1] = impedance_step(self.cfg, self._transition, x[:, 0], x[:, 1], err)
-            new[:, 2] = filt
+                    err[i] = ((filt[i] - planned).reshape(2, 3) @ R).ravel()
+            p, dp = impedance_step(self.cfg, self._transition, x.offset.reshape(2, 6), x.rate.reshape(2, 6), err)
             if not active.all():
-                new[~active] = 0.0
-        discrete_state.get_mutable_vector(self._x).get_mutable_value()[:] = new.ravel()
+                p[~active], dp[~active], filt[~active] = 0.0, 0.0, 0.0
+        x_next.offset, x_next.rate, x_next.filtered_wrench = p.ravel(), dp.ravel(), filt.ravel()
 
-    def _calc_bundle(self, context, output):
-        x = context.get_discrete_state(self._x).get_value().reshape(2, 3, 6)
-        out = output.get_mutable_value()
-        for i, h in enumerate(HANDS):
-            p = x[i, 0]
-            ref = self._pose[i].Eval(context)
-            v = out[self._layout[f"{h}_hand_pose_command"]]  # a view into the bundle
+    def calc(self, context, u, x, y):
+        offsets = x.offset.reshape(2, 6)
+        for i, (ref, command) in enumerate(((u.left_hand_pose, y.left_hand_pose_command),
+                                            (u.right_hand_pose, y.right_hand_pose_command))):
+            p = offsets[i]
             if not p.any():
-                v[:] = ref
+                command[:] = ref
                 continue
             R = rotation_rpy(ref[3:])
-            v[:3] = ref[:3] + R @ p[3:]
-            v[3:] = rpy_from_rotation(R @ rotation_exp(p[:3]))
-        out[self._layout["offsets"]] = x[:, 0].ravel()
+            command[:3] = ref[:3] + R @ p[3:]
+            command[3:] = rpy_from_rotation(R @ rotation_exp(p[:3]))
+        y.offsets = x.offset

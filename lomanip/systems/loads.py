@@ -17,16 +17,17 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, ExternallyAppliedSpatialForce_
-from pydrake.systems.framework import LeafSystem
 
 from lomanip.profiles import WrenchProfile
+from lomanip.systems.block import Block
 
 
-class WrenchLoads(LeafSystem):
+class WrenchLoads(Block):
     def __init__(self, loads: list[tuple], time_step: float, duration: float):
         """``loads``: (Body, p_BoBq_B, profile or list of profiles summed) triples; sampled every ``time_step`` up to
         ``duration``."""
         super().__init__()
+        self.declare()
         self._dt = time_step
         n = int(math.ceil(duration / time_step)) + 2
         times = np.arange(n) * time_step
@@ -48,7 +49,7 @@ class WrenchLoads(LeafSystem):
         self.DeclareAbstractOutputPort(
             "spatial_forces",
             lambda: Value[list[ExternallyAppliedSpatialForce_[float]]](),
-            self._calc,
+            self._abstract_cb,
             prerequisites_of_calc={self.time_ticket()},
         )
         self._n = n
@@ -57,7 +58,7 @@ class WrenchLoads(LeafSystem):
         k = min(int(t / self._dt + 1e-6), self._n - 1)
         return [(f[k], m[k]) for f, m in self._samples]
 
-    def _calc(self, context, output):
+    def calc_abstract(self, context, output):
         out = []
         for force, (f, m) in zip(self._forces, self.wrench_at(context.get_time())):
             force.F_Bq_W = SpatialForce(m, f)

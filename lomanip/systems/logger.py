@@ -16,37 +16,34 @@ returns the rows of the most recent simulation.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+
+from lomanip.systems.block import Block, layout_of
 
 
-class TickLogger(LeafSystem):
+class TickLogger(Block):
     def __init__(self, sizes: dict[str, int], period: float, capacity: int = 1024):
         super().__init__()
-        self._slices, i = {}, 0
-        for name, n in sizes.items():
-            self._slices[name] = slice(i, i + n)
-            i += n
-        self._signals = self.DeclareVectorInputPort("signals", i)
-        self._rows = np.empty((capacity, i))
+        self._slices = layout_of(sizes)
+        width = sum(sizes.values())
+        self.declare(inputs={"signals": width}, state={"tick": 1}, period=period, views={"inputs": "array"})
+        self._rows = np.empty((capacity, width))
         self._time = np.empty(capacity)
         self._count = 0
-        self._tick = self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._record)
 
-    def _record(self, context, discrete_state):
-        k = int(context.get_discrete_state(self._tick).GetAtIndex(0))
+    def update(self, context, u, x, x_next):
+        k = int(x.tick)
         if k == self._time.size:
             self._time = np.resize(self._time, 2 * k)
             grown = np.empty((2 * k, self._rows.shape[1]))
             grown[:k] = self._rows
             self._rows = grown
         self._time[k] = context.get_time()
-        self._rows[k] = self._signals.Eval(context)
+        self._rows[k] = u.signals
         self._count = k + 1
-        discrete_state.get_mutable_vector(self._tick).get_mutable_value()[0] = k + 1
+        x_next.tick = k + 1
 
     def data(self, context=None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """(times, channels) recorded so far (copies): by the simulation of ``context`` (this system's context),
         or by the most recent one."""
-        n = self._count if context is None else int(context.get_discrete_state(self._tick).GetAtIndex(0))
+        n = self._count if context is None else int(self.state_view(context).tick)
         return self._time[:n].copy(), {name: self._rows[:n, sl].copy() for name, sl in self._slices.items()}

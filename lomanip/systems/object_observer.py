@@ -9,13 +9,11 @@ has joints, ``joint_positions`` and ``joint_velocities``.
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
-
 from lomanip.spatial import rpy_from_quaternion
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.block import Block
 
 
-class ObjectObserver(LeafSystem):
+class ObjectObserver(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("pose", "velocity")
     LOGGED_FULL = ()
@@ -23,22 +21,18 @@ class ObjectObserver(LeafSystem):
     def __init__(self, num_positions: int = 7, num_velocities: int = 6):
         super().__init__()
         self._nq, self._nv = num_positions, num_velocities
-        self._state = self.DeclareVectorInputPort("state", num_positions + num_velocities)
-        sizes = {"pose": 6, "velocity": 6}
+        outputs = {"pose": 6, "velocity": 6}
         joints = num_positions - 7
         if joints > 0:
-            sizes |= {"joint_positions": joints, "joint_velocities": num_velocities - 6}
+            outputs |= {"joint_positions": joints, "joint_velocities": num_velocities - 6}
             self.LOGGED = self.LOGGED + ("joint_positions", "joint_velocities")
-        declare_bundle(self, sizes, self._calc, {self._state.ticket()})
+        self.declare(inputs={"state": num_positions + num_velocities}, outputs=outputs, depends=("inputs",),
+                     views={"inputs": "array", "outputs": "array"})
 
-    def _calc(self, context, output):
-        x = self._state.Eval(context)
-        nq = self._nq
-        v = output.get_mutable_value()
-        v[:3] = x[4:7]
-        v[3:6] = rpy_from_quaternion(x[:4])
-        v[6:9] = x[nq + 3:nq + 6]
-        v[9:12] = x[nq:nq + 3]
+    def calc(self, context, u, x, y):
+        s, nq = u.state, self._nq  # the floating body's quaternion, position; angular, linear velocity; the joints
+        y.pose = (*s[4:7], *rpy_from_quaternion(s[:4]))
+        y.velocity = (*s[nq + 3 : nq + 6], *s[nq : nq + 3])
         if nq > 7:
-            v[12:12 + nq - 7] = x[7:nq]
-            v[12 + nq - 7:] = x[nq + 6:]
+            y.joint_positions = s[7:nq]
+            y.joint_velocities = s[nq + 6 :]

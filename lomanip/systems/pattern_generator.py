@@ -18,11 +18,10 @@ eq. 10b), ``zmp`` z^d = (z_hat + gamma) / kappa (2), ``kappa`` (1), ``gamma`` (2
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
 
 from lomanip.dynamics import ext_zmp
 from lomanip.preview import PreviewGains
-from lomanip.systems.bundle import declare_bundle, declare_inputs
+from lomanip.systems.block import Block
 
 KAPPA_MODES = ("model", "one")
 HAND_WRENCH_MODES = ("use", "ignore")
@@ -43,12 +42,10 @@ def initial_com(kappa: float, gamma: np.ndarray, zmp: np.ndarray, kappa_mode: st
     return k[0] * np.asarray(zmp, float) - g[0]
 
 
-class PreviewControlPG(LeafSystem):
+class PreviewControlPG(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("com", "dcm", "zmp", "ext_zmp", "kappa")
     LOGGED_FULL = ("com_vel", "com_acc", "gamma")
-
-    SIZES = {"com": 3, "com_vel": 3, "com_acc": 3, "dcm": 2, "ext_zmp": 2, "zmp": 2, "kappa": 1, "gamma": 2}
 
     def __init__(
         self,
@@ -70,65 +67,55 @@ class PreviewControlPG(LeafSystem):
         self.hand_wrenches = hand_wrenches
         self.com_height = float(com_height)
         n_h = gains.horizon_steps
-        self._n_h = n_h
-        self._A = gains.A
-        self._B = gains.B[:, 0]
-        self._K_fb = gains.K_fb
         self._K_ff = gains.K_ff
-        self._C = gains.C[0]
+        self._A_rows = tuple(tuple(float(a) for a in row) for row in gains.A)
+        self._B_rows = tuple(float(b) for b in gains.B[:, 0])
+        self._K_fb_rows = tuple(float(k) for k in gains.K_fb)
+        self._C_row = tuple(float(c) for c in gains.C[0])
         self._omega = gains.omega
+        c0 = np.asarray(initial_com_xy, dtype=float)[:2]
+        self.declare(
+            inputs={"zmp_ref_horizon": 2 * (n_h + 1), "kappa_horizon": n_h + 1, "gamma_horizon": 2 * (n_h + 1)},
+            # per axis: the CoM's position, velocity and acceleration (10a), at rest at the start
+            state={"x": [c0[0], 0.0, 0.0], "y": [c0[1], 0.0, 0.0]},
+            outputs={"com": 3, "com_vel": 3, "com_acc": 3, "dcm": 2, "ext_zmp": 2, "zmp": 2, "kappa": 1, "gamma": 2},
+            period=gains.dt, views={"inputs": "array"})
 
-        self._inputs_layout, self._inputs = declare_inputs(
-            self, {"zmp_ref_horizon": 2 * (n_h + 1), "kappa_horizon": n_h + 1, "gamma_horizon": 2 * (n_h + 1)})
-        self._A_rows = tuple(tuple(float(a) for a in row) for row in self._A)
-        self._B_rows = tuple(float(b) for b in self._B)
-        self._K_fb_rows = tuple(float(k) for k in self._K_fb)
-        self._C_row = tuple(float(c) for c in self._C)
-        x0 = np.zeros(6)
-        x0[0], x0[3] = np.asarray(initial_com_xy, dtype=float)[:2]
-        self._xd = self.DeclareDiscreteState(BasicVector(x0))
-        self.DeclarePeriodicDiscreteUpdateEvent(gains.dt, 0.0, self._update)
+    def _planned(self, u, rows: slice):
+        """(z_ref, kappa, gamma) of the horizon's ``rows`` (views of the inputs), under the ablations."""
+        kappa, gamma = planned_scale_offset(u.kappa_horizon[rows], u.gamma_horizon.reshape(-1, 2)[rows],
+                                            self.kappa_mode, self.hand_wrenches)
+        return u.zmp_ref_horizon.reshape(-1, 2)[rows], kappa, gamma
 
-        self._layout, _ = declare_bundle(
-            self, self.SIZES, self._calc_bundle, {self.discrete_state_ticket(self._xd), self.all_input_ports_ticket()}
-        )
-
-    # --------------------------------------------------------------------------------------------- helpers
-    def _horizons(self, context, rows: slice):
-        """(z_ref, kappa, gamma) of the horizon's ``rows`` (views of one input evaluation), under the ablations."""
-        h = self._inputs.Eval(context)
-        lay = self._inputs_layout
-        zmp = h[lay["zmp_ref_horizon"]].reshape(-1, 2)[rows]
-        kappa, gamma = planned_scale_offset(h[lay["kappa_horizon"]][rows],
-                                            h[lay["gamma_horizon"]].reshape(-1, 2)[rows], self.kappa_mode,
-                                            self.hand_wrenches)
-        return zmp, kappa, gamma
-
-    def _update(self, context, discrete_state):
-        zmp, kappa, gamma = self._horizons(context, slice(1, None))
+    def update(self, context, u, x, x_next):
+        zmp, kappa, gamma = self._planned(u, slice(1, None))
         ref = ext_zmp(zmp, kappa, gamma)  # z_hat_ref[k+1..k+N_h], eq. (9)
         ff = (self._K_ff @ ref).tolist()
-        x = context.get_discrete_state(self._xd).get_value().tolist()  # per axis: c, dc, ddc
         (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._A_rows
         B0, B1, B2 = self._B_rows
         k0, k1, k2 = self._K_fb_rows
-        out = []
-        for axis in range(2):
-            p, v, a = x[3 * axis : 3 * axis + 3]
-            u = ff[axis] - (k0 * p + k1 * v + k2 * a)  # eq. (12)
-            out += (a0 * p + a1 * v + a2 * a + B0 * u, b0 * p + b1 * v + b2 * a + B1 * u,
-                    c0 * p + c1 * v + c2 * a + B2 * u)  # eq. (10a)
-        discrete_state.get_mutable_vector(self._xd).get_mutable_value()[:] = out
+        for axis, (p, v, a) in enumerate((x.x, x.y)):
+            jerk = ff[axis] - (k0 * p + k1 * v + k2 * a)  # eq. (12)
+            new = (a0 * p + a1 * v + a2 * a + B0 * jerk, b0 * p + b1 * v + b2 * a + B1 * jerk,
+                   c0 * p + c1 * v + c2 * a + B2 * jerk)  # eq. (10a)
+            if axis == 0:
+                x_next.x = new
+            else:
+                x_next.y = new
 
-    # --------------------------------------------------------------------------------------------- outputs
-    def _calc_bundle(self, context, output):
-        cx, dcx, ddcx, cy, dcy, ddcy = context.get_discrete_state(self._xd).get_value().tolist()
-        _, kappa, gamma = self._horizons(context, slice(0, 1))
+    def calc(self, context, u, x, y):
+        cx, dcx, ddcx = x.x
+        cy, dcy, ddcy = x.y
+        _, kappa, gamma = self._planned(u, slice(0, 1))
         kappa, (gx, gy) = float(kappa[0]), gamma[0].tolist()
         C0, C1, C2 = self._C_row
         ex, ey = C0 * cx + C1 * dcx + C2 * ddcx, C0 * cy + C1 * dcy + C2 * ddcy  # eq. (10b)
         w = self._omega
-        # in the order of SIZES: com, com_vel, com_acc, dcm (6), ext_zmp, zmp z = (z_hat + gamma) / kappa (9), kappa,
-        # gamma
-        output.get_mutable_value()[:] = (cx, cy, self.com_height, dcx, dcy, 0.0, ddcx, ddcy, 0.0, cx + dcx / w,
-                                         cy + dcy / w, ex, ey, (ex + gx) / kappa, (ey + gy) / kappa, kappa, gx, gy)
+        y.com = (cx, cy, self.com_height)
+        y.com_vel = (dcx, dcy, 0.0)
+        y.com_acc = (ddcx, ddcy, 0.0)
+        y.dcm = (cx + dcx / w, cy + dcy / w)  # eq. (6)
+        y.ext_zmp = (ex, ey)
+        y.zmp = ((ex + gx) / kappa, (ey + gy) / kappa)  # z = (z_hat + gamma) / kappa, eq. (9)
+        y.kappa = kappa
+        y.gamma = (gx, gy)

@@ -19,14 +19,13 @@ Output ports (world frame, SI):
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from lomanip.layouts import FEET, HANDS
 from lomanip.plan import ReferencePlan
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.block import Block
 
 
-class ReferenceGenerator(LeafSystem):
+class ReferenceGenerator(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("zmp_ref", "ext_zmp_ref", "kappa", "gamma", "contact_phase", "left_foot_pose", "right_foot_pose",
               "left_hand_wrench", "right_hand_wrench", "left_hand_pose", "right_hand_pose")
@@ -36,21 +35,10 @@ class ReferenceGenerator(LeafSystem):
         super().__init__()
         self.plan = plan
         n_h = plan.horizon_steps
-        self._n_h = n_h
-        self._zmp_flat = np.ascontiguousarray(plan.zmp).ravel()
-        self._gamma_flat = np.ascontiguousarray(plan.gamma).ravel()
-        hand_wrench = {}
-        for h in HANDS:
-            w = np.concatenate([plan.hands[h]["moment"], plan.hands[h]["force"]], axis=1)
-            hand_wrench[h] = w * plan.hands[h]["contact"][:, None]
-        time_only = {self.time_ticket()}
-
-        # the three horizons are slices of one bundle (one callback per tick, see lomanip.systems.bundle)
-        self._horizons = ((self._zmp_flat, 2), (plan.kappa, 1), (self._gamma_flat, 2))
-        declare_bundle(
-            self, {"zmp_ref_horizon": 2 * (n_h + 1), "kappa_horizon": n_h + 1, "gamma_horizon": 2 * (n_h + 1)},
-            self._calc_horizons, time_only, bundle="horizons",
-        )
+        # the horizons: flat (x0, y0, x1, y1, ...) tables, a tick's horizon is the slice from its row on
+        self._horizons = {"zmp_ref_horizon": (np.ascontiguousarray(plan.zmp).ravel(), 2),
+                          "kappa_horizon": (plan.kappa, 1),
+                          "gamma_horizon": (np.ascontiguousarray(plan.gamma).ravel(), 2)}
         now = {"zmp_ref": plan.zmp, "ext_zmp_ref": plan.ext_zmp, "kappa": plan.kappa, "gamma": plan.gamma}
         for f in FEET:
             now[f"{f}_foot_pose"] = plan.feet[f]["pose"]
@@ -59,23 +47,24 @@ class ReferenceGenerator(LeafSystem):
         now["swing_remaining"] = np.stack([plan.feet[f]["swing_remaining"] for f in FEET], axis=1)
         for h in HANDS:
             now[f"{h}_hand_pose"] = plan.hands[h]["pose"]
-            now[f"{h}_hand_wrench"] = hand_wrench[h]
+            # the planned wrench acting on the robot (moment, force), zero when the hand is not in contact
+            wrench = np.concatenate([plan.hands[h]["moment"], plan.hands[h]["force"]], axis=1)
+            now[f"{h}_hand_wrench"] = wrench * plan.hands[h]["contact"][:, None]
         if plan.object_pose is not None:
             now["object_pose"] = plan.object_pose
             self.LOGGED = self.LOGGED + ("object_pose",)
-        # every "now" signal is a slice of one row of this table (one bundle, see lomanip.systems.bundle)
-        columns = [a.reshape(len(a), -1) for a in now.values()]
-        self._now = np.ascontiguousarray(np.concatenate(columns, axis=1))
-        declare_bundle(self, {name: c.shape[1] for name, c in zip(now, columns)}, self._calc_now, time_only)
+        # every "now" signal is a slice of one row of this table, laid out as the outputs after the horizons
+        columns = {name: a.reshape(len(a), -1) for name, a in now.items()}
+        self._now = np.ascontiguousarray(np.concatenate(list(columns.values()), axis=1))
+        outputs = {name: width * (n_h + 1) for name, (_, width) in self._horizons.items()}
+        outputs |= {name: c.shape[1] for name, c in columns.items()}
+        self.declare(outputs=outputs, depends=("time",), views={"outputs": "array"})
+        lay = self.output_layout
+        self._now_span = slice(lay["zmp_ref"].start, lay[next(reversed(columns))].stop)
 
-    def _calc_horizons(self, context, output) -> None:
+    def calc(self, context, u, x, y):
         k = self.plan.index(context.get_time())
-        v = output.get_mutable_value()
-        i = 0
-        for flat, width in self._horizons:
-            n = width * (self._n_h + 1)
-            v[i : i + n] = flat[width * k : width * k + n]
-            i += n
-
-    def _calc_now(self, context, output) -> None:
-        output.get_mutable_value()[:] = self._now[self.plan.index(context.get_time())]
+        for name, (table, width) in self._horizons.items():
+            n = self.output_sizes[name]
+            setattr(y, name, table[width * k : width * k + n])
+        y.array[self._now_span] = self._now[k]

@@ -12,25 +12,21 @@ sensors are read from one evaluation of the reaction forces.
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
-
-from lomanip.systems.bundle import declare_bundle
+from lomanip.systems.block import Block
 
 
-class ForceTorqueSensor(LeafSystem):
+class ForceTorqueSensor(Block):
     def __init__(self, plant, joints: dict):
         """``joints``: sensor name -> weld Joint of ``plant`` whose child link is the sensor link."""
         super().__init__()
         self._reactions = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
         )
-        self._index = [int(joint.index()) for joint in joints.values()]
-        self._layout, _ = declare_bundle(self, {name: 6 for name in joints}, self._calc, {self._reactions.ticket()})
+        self._sensors = [(name, int(joint.index())) for name, joint in joints.items()]
+        self.declare(outputs={name: 6 for name in joints}, depends=("inputs",), views={"outputs": "array"})
 
-    def _calc(self, context, output):
+    def calc(self, context, u, x, y):
         reactions = self._reactions.Eval(context)
-        v = output.get_mutable_value()
-        for k, index in enumerate(self._index):
+        for name, index in self._sensors:
             F = reactions[index]
-            v[6 * k : 6 * k + 3] = -F.rotational()
-            v[6 * k + 3 : 6 * k + 6] = -F.translational()
+            setattr(y, name, (*-F.rotational(), *-F.translational()))

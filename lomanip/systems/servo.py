@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import math
 
-from pydrake.systems.framework import LeafSystem
+from lomanip.systems.block import Block
 
 
-class ServoTargetInterpolator(LeafSystem):
+class ServoTargetInterpolator(Block):
     def __init__(self, num_joints: int, controller_period: float, plant_time_step: float):
         super().__init__()
         if not controller_period > 0.0 or not plant_time_step > 0.0:
@@ -37,18 +37,17 @@ class ServoTargetInterpolator(LeafSystem):
             raise ValueError(f"ServoTargetInterpolator: plant_time_step {plant_time_step} must divide the controller "
                              f"period {controller_period}")
         self._n, self._dt, self._h = num_joints, controller_period, plant_time_step
-        self._in = self.DeclareVectorInputPort("desired_state", 2 * num_joints)
-        self.DeclareVectorOutputPort("desired_state", 2 * num_joints, self._calc,
-                                     prerequisites_of_calc={self.time_ticket(), self._in.ticket()})
+        self.declare(inputs={"desired_state": 2 * num_joints}, outputs={"desired_state": 2 * num_joints},
+                     depends=("inputs", "time"), views={"inputs": "array", "outputs": "array"})
 
     def lead(self, t: float) -> float:
         """t + h - T: how far past the held configuration's time T the plant step starting at t ends."""
         T = math.ceil(t / self._dt - 1e-6) * self._dt
         return t + self._h - T
 
-    def _calc(self, context, output):
-        x = self._in.Eval(context)
+    def calc(self, context, u, x, y):
         n = self._n
-        out = output.get_mutable_value()
-        out[:] = x
-        out[:n] += self.lead(context.get_time()) * x[n:]
+        target = u.desired_state  # q, v of the joints, held over the tick
+        out = y.desired_state
+        out[:] = target
+        out[:n] += self.lead(context.get_time()) * target[n:]

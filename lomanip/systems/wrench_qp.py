@@ -5,6 +5,9 @@ outputs are computed on demand from the current inputs and cached. The distribut
 speed-up: the pressure-ratio cost is refreshed (and the closed form refactorised) only when the ratio moves by more
 than ``RATIO_STEP`` (0.05), so a solve depends slightly on the ratio it last refreshed at.
 
+Parameters: the QP's section, the soles' CoP region (half length and width about the sole frames: the resolved
+scenario's ``robot.sole_half_length`` / ``sole_half_width``), the ankles in the sole frames (``qp.cost_point: ankle``).
+
 Inputs: ``net_wrench`` 6 (moment about the world origin, force), ``left_foot_pose`` / ``right_foot_pose`` 6 (sole frames,
 x y z roll pitch yaw), ``contact_phase`` 2 (left, right: 1 if the foot may carry load).
 Outputs: ``left_foot_wrench`` / ``right_foot_wrench`` 6 (world axes, moment about the sole centre, force),
@@ -15,48 +18,33 @@ feasible wrenches were returned).
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem
+import numpy as np
 
 from lomanip.config.controller import WrenchQpConfig
-from lomanip.config.models import RobotConfig
 from lomanip.layouts import FEET
-from lomanip.systems.bundle import declare_bundle, declare_inputs
+from lomanip.systems.block import Block
 from lomanip.wrench_distribution import WrenchDistributor
-_SIZES = {
-    "left_foot_wrench": 6,
-    "right_foot_wrench": 6,
-    "left_foot_wrench_sole": 6,
-    "right_foot_wrench_sole": 6,
-    "left_cop": 2,
-    "right_cop": 2,
-    "saturated": 1,
-}
 
 
-class WrenchDistributionQP(LeafSystem):
+class WrenchDistributionQP(Block):
     # the signals every run logs, and what ``sim.log: full`` adds (lomanip.diagram.blocks)
     LOGGED = ("saturated",)
     LOGGED_FULL = ("left_foot_wrench_sole", "right_foot_wrench_sole", "left_cop", "right_cop")
 
-    def __init__(self, qp: WrenchQpConfig | None, robot: RobotConfig, ankle_offsets=None):
-        """``robot``: the robot section of a resolved scenario (its CoP region: lomanip.resolve);
-        ``ankle_offsets`` (2, 3): the ankles in the sole frames, for ``qp.cost_point: ankle``."""
+    def __init__(self, qp: WrenchQpConfig | None, sole_half_length: float, sole_half_width: float,
+                 ankle_offsets=None):
         super().__init__()
-        self.distributor = WrenchDistributor(qp, robot.sole_half_length, robot.sole_half_width,
-                                             ankle_offsets=ankle_offsets)
-        _, self._inputs = declare_inputs(self, {"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6,
-                                                "contact_phase": 2})
-        self._offsets, _ = declare_bundle(self, _SIZES, self._calc_bundle, {self.all_input_ports_ticket()})
+        self.distributor = WrenchDistributor(qp, sole_half_length, sole_half_width, ankle_offsets=ankle_offsets)
+        outputs = {f"{f}_foot_wrench": 6 for f in FEET} | {f"{f}_foot_wrench_sole": 6 for f in FEET}
+        outputs |= {f"{f}_cop": 2 for f in FEET} | {"saturated": 1}
+        self.declare(inputs={"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6, "contact_phase": 2},
+                     outputs=outputs, depends=("inputs",), views={"inputs": "array", "outputs": "array"})
 
-    def _calc_bundle(self, context, output):
-        u = self._inputs.Eval(context)
-        sol = self.distributor.solve(u[0:6], u[6:18].reshape(2, 6), (u[18] > 0.5, u[19] > 0.5))
-        v = output.get_mutable_value()
-        o = self._offsets
-        v[o["left_foot_wrench"]] = sol.world[0]
-        v[o["right_foot_wrench"]] = sol.world[1]
-        v[o["left_foot_wrench_sole"]] = sol.local[0]
-        v[o["right_foot_wrench_sole"]] = sol.local[1]
-        v[o["left_cop"]] = sol.cop[0]
-        v[o["right_cop"]] = sol.cop[1]
-        v[o["saturated"]] = float(sol.saturated)
+    def calc(self, context, u, x, y):
+        contact = u.contact_phase
+        sol = self.distributor.solve(u.net_wrench, np.stack((u.left_foot_pose, u.right_foot_pose)),
+                                     (contact[0] > 0.5, contact[1] > 0.5))
+        y.left_foot_wrench, y.right_foot_wrench = sol.world
+        y.left_foot_wrench_sole, y.right_foot_wrench_sole = sol.local
+        y.left_cop, y.right_cop = sol.cop
+        y.saturated = float(sol.saturated)

@@ -23,13 +23,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import osqp
-import scipy.sparse as sp
 
 from lomanip.config.controller import WrenchQpConfig
 from lomanip.dynamics import wrench_zmp
+from lomanip.qp import INF, CscPattern
 from lomanip.spatial import cross3, rotation_rpy, skew
 
-INF = 1e30  # OSQP's infinity
 OSQP_EPS = 1e-5
 OSQP_MAX_ITER = 1000
 RATIO_STEP = 0.05  # the pressure-ratio cost is refreshed (OSQP refactorises) when r moves by this much
@@ -61,24 +60,6 @@ class WrenchSolution:
     cop: np.ndarray  # (2, 2) CoP in each sole frame (0 when unloaded)
     saturated: bool
     status: str
-
-
-class _Csc:
-    """A fixed CSC sparsity pattern (all entries of ``mask``), so OSQP can be ``update``d with new values."""
-
-    def __init__(self, mask: np.ndarray):
-        rows, cols = np.nonzero(mask)
-        order = np.lexsort((rows, cols))
-        self.rows, self.cols = rows[order], cols[order]
-        self.shape = mask.shape
-
-    def matrix(self, dense: np.ndarray) -> sp.csc_matrix:
-        m = sp.csc_matrix((dense[self.rows, self.cols], (self.rows, self.cols)), shape=self.shape)
-        m.sort_indices()
-        return m
-
-    def data(self, dense: np.ndarray) -> np.ndarray:
-        return dense[self.rows, self.cols]
 
 
 class WrenchDistributor:
@@ -130,13 +111,13 @@ class WrenchDistributor:
         pmask = np.triu(np.eye(12, dtype=bool))
         pmask[5, 11] = True  # the pressure ratio couples f_Lz and f_Rz
         pmask |= np.triu(self._P_ankle != 0.0)  # the ankle point couples a foot's torques and forces
-        self._p_exact = _Csc(pmask)
-        self._p_sat = _Csc(np.triu(np.ones((12, 12), dtype=bool)))
+        self._p_exact = CscPattern(pmask)
+        self._p_sat = CscPattern(np.triu(np.ones((12, 12), dtype=bool)))
         amask = np.zeros((self._m_exact, 12), dtype=bool)
         amask[:6] = True
         amask[6 : 6 + 2 * nc] = cones != 0.0
         amask[6 + 2 * nc :] = np.eye(12, dtype=bool)
-        self._a_exact = _Csc(amask)
+        self._a_exact = CscPattern(amask)
         settings = dict(
             verbose=False,
             eps_abs=OSQP_EPS,
@@ -163,7 +144,7 @@ class WrenchDistributor:
         smask = np.zeros((self._m_sat, 12), dtype=bool)
         smask[:3] = True
         smask[3:] = amask[6:]
-        self._a_sat = _Csc(smask)
+        self._a_sat = CscPattern(smask)
         self._sat = osqp.OSQP()
         self._sat.setup(
             P=self._p_sat.matrix(np.triu(self._sat_hessian(self._G))),

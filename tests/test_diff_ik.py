@@ -4,12 +4,15 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 
 from lomanip.config import IkConfig
 from lomanip.ik import IkTargets, WholeBodyIK, integrate_configuration
+from lomanip.ik.tasks import BaseOrientationTask
 from lomanip.layouts import FEET, HANDS
 from lomanip.posture import control_robot
-from lomanip.spatial import rotation_log, rotation_rpy
+from lomanip.spatial import rotation_log, rotation_rpy, rpy_from_rotation
 from lomanip.systems.bundle import as_block
 from lomanip.systems.diff_ik import DifferentialIK
 
@@ -30,8 +33,6 @@ def nominal_targets(ik, robot):
         feet[i, :3] = p
     for i, s in enumerate(HANDS):
         p, R = ik.frame_pose(f"{s}_gripper")
-        from lomanip.spatial import rpy_from_rotation
-
         hands[i, :3], hands[i, 3:] = p, rpy_from_rotation(R)
     return IkTargets(ik.com(), np.zeros(3), feet, np.zeros((2, 6)), hands, np.array([True, True]), 0.0)
 
@@ -109,8 +110,6 @@ def test_joint_limits_hold_and_out_of_reach_degrades_gracefully(robot, offset, l
 def test_com_jacobian_from_the_mass_matrix_is_drakes(robot):
     """The IK's CoM Jacobian (mass-matrix rows of the base translation / M) equals Drake's CoM Jacobian, and
     predicts the CoM displacement of a small step in every generalized velocity direction."""
-    from pydrake.multibody.tree import JacobianWrtVariable
-
     ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
     rng = np.random.default_rng(3)
     W = robot.plant.world_frame()
@@ -159,8 +158,6 @@ def test_leaf_system_outputs_the_control_robot_joints_in_actuator_order(robot):
 def test_static_torques_are_drakes_inverse_dynamics_at_rest(robot):
     """static_torques = -(tau_g + sum J^T W) at the solve's configuration: Drake's inverse dynamics with zero velocity
     and acceleration, gravity and the wrenches applied at the sole and gripper frame origins."""
-    from pydrake.multibody.tree import MultibodyForces
-
     ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
     targets = nominal_targets(ik, robot)
     rng = np.random.default_rng(7)
@@ -177,8 +174,6 @@ def test_static_torques_are_drakes_inverse_dynamics_at_rest(robot):
     forces = MultibodyForces(plant)
     plant.CalcForceElementsContribution(ctx, forces)  # gravity (the only force element; v = 0)
     frames = [robot.sole_frames[s] for s in FEET] + [robot.gripper_frames[s] for s in HANDS]
-    from pydrake.multibody.math import SpatialForce
-
     for frame, w in zip(frames[:3], [*feet, hands[0]]):
         p_BF_W = frame.body().EvalPoseInWorld(ctx).rotation() @ frame.GetFixedPoseInBodyFrame().translation()
         frame.body().AddInForce(ctx, p_BF_W, SpatialForce(w[:3], w[3:]), W, forces)
@@ -293,12 +288,11 @@ def test_integrate_mode_tracks_the_com_integrated_from_the_st_acceleration(robot
 
 
 def test_the_base_task_rows_and_rotation_are_drakes(robot):
-    """The solve takes the floating base's angular Jacobian as the constant [I 0] (its velocity is v[0:3], in world)
-    and its rotation from q[0:4]: both Drake's at random configurations."""
-    from pydrake.multibody.tree import JacobianWrtVariable
-
+    """The base task takes the floating base's angular Jacobian as the constant [I 0] (its velocity is v[0:3], in
+    world) and its rotation from q[0:4]: both Drake's at random configurations."""
     ik = WholeBodyIK(robot, IkConfig(), DT, robot.q_nominal)
     plant, W = robot.plant, robot.plant.world_frame()
+    base = ik.task("base")
     rng = np.random.default_rng(5)
     for _ in range(5):
         q = robot.q_nominal.copy()
@@ -308,6 +302,6 @@ def test_the_base_task_rows_and_rotation_are_drakes(robot):
         ik.set_q(q)
         frame = robot.base_body.body_frame()
         J = plant.CalcJacobianSpatialVelocity(ik.ctx, JacobianWrtVariable.kV, frame, np.zeros(3), W, W)
-        np.testing.assert_array_equal(J[:3], ik._J[27:30])
-        np.testing.assert_allclose(np.array(ik._base_rotation(q)), frame.CalcPoseInWorld(ik.ctx).rotation().matrix(),
-                                   atol=1e-15)
+        np.testing.assert_array_equal(J[:3], base.J)
+        np.testing.assert_allclose(np.array(BaseOrientationTask.rotation(q)),
+                                   frame.CalcPoseInWorld(ik.ctx).rotation().matrix(), atol=1e-15)

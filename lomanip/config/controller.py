@@ -5,7 +5,7 @@ path."""
 
 from dataclasses import dataclass
 
-from lomanip.config.schema import Section, choice, num, require, vector
+from lomanip.config.schema import Section, choice, mapping, num, require, sections, vector
 
 DT_MIN, DT_MAX = 0.0005, 0.05  # s: the controller periods the blocks are built for
 
@@ -106,10 +106,28 @@ class HandImpedanceConfig(Section):
 
 
 @dataclass
+class IkTaskConfig(Section):
+    """A task added to the whole-body IK's built-in ones (``ik.tasks``): ``kind`` names a task kind registered with
+    ``lomanip.ik.register_task`` (shipped: ``frame_height``, ``frame_position``; lomanip/ik/frame_tasks.py documents
+    them), ``name`` how the solver names it ("": the kind), ``frame`` the robot frame it acts on (a body or frame name
+    of the robot model; "" for a kind that takes none), ``weight`` and ``gain`` as the built-in tasks' (the gain a
+    per-second rate, exact over one tick), ``params`` the kind's own numbers, checked by its schema when the IK is
+    built."""
+
+    kind: str = ""
+    name: str = ""
+    frame: str = ""
+    weight: float = num(1000.0, 0.0, 1.0e8)
+    gain: float = num(100.0, 0.0, 1.0e4, "1/s")
+    params: dict[str, float] = mapping(num(0.0, -1.0e6, 1.0e6), max_items=100)
+
+
+@dataclass
 class IkConfig(Section):
-    """Whole-body differential IK (diff_ik.py): task weights, gains [1/s], limits. ``com_mode``: 'track' (the CoM task
+    """Whole-body differential IK (lomanip.ik): task weights, gains [1/s], limits. ``com_mode``: 'track' (the CoM task
     follows the ST's c'^d, dc'^d; the DCM feedback acts through the command ZMP and foot damping, as mc_rtc) or
-    'integrate' (it follows the ST's ddc^c integrated on the control robot)."""
+    'integrate' (it follows the ST's ddc^c integrated on the control robot). ``tasks``: tasks added after the
+    built-in ones (CoM, soles, grippers, base and torso orientation, posture), in order."""
 
     com_mode: str = choice("track", ("track", "integrate"))
     weight_com: float = num(10000.0, 0.0, 1.0e8)
@@ -133,3 +151,4 @@ class IkConfig(Section):
     # the servo's position targets moved along the held velocities between ticks (systems/servo.py): without it the PD
     # torque alternates by Kp v h between plant steps and the F/T samples alias the ripple
     servo_interpolation: bool = True
+    tasks: list[IkTaskConfig] = sections(max_items=50)

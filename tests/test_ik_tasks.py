@@ -223,12 +223,13 @@ def test_frame_position_holds_a_point_of_the_walking_frame(robot):
 
 
 def test_tasks_load_from_a_scenario_and_dump_with_it(robot):
-    cfg = load_scenario(data="ik:\n  tasks:\n    - {kind: frame_height, frame: WAIST_R_S, weight: 100.0, gain: 20.0, "
+    cfg = load_scenario(data="ik:\n  tasks:\n    - {kind: frame_height, frame: torso, weight: 100.0, gain: 20.0, "
                              "params: {height: 0.9}}\n")
     (entry,) = cfg.ik.tasks
-    assert (entry.kind, entry.frame, entry.weight, entry.gain, entry.params) == ("frame_height", "WAIST_R_S", 100.0,
+    assert (entry.kind, entry.frame, entry.weight, entry.gain, entry.params) == ("frame_height", "torso", 100.0,
                                                                                   20.0, {"height": 0.9})
-    assert WholeBodyIK(robot, cfg.ik, DT, robot.q_nominal).task("frame_height").height == 0.9
+    task = WholeBodyIK(robot, cfg.ik, DT, robot.q_nominal).task("frame_height")
+    assert task.height == 0.9 and task.frame is robot.torso_frame  # the robot's torso, whatever its link's name
     again = load_scenario(data=dump_scenario(cfg))
     assert again.ik.tasks == cfg.ik.tasks
 
@@ -238,9 +239,10 @@ def test_tasks_load_from_a_scenario_and_dump_with_it(robot):
     ({"kind": "elbow"}, r"^ik\.tasks\[0\]\.kind: must be one of the IK task kinds \[.*'frame_height', "
                         r"'frame_position'.*\], got 'elbow'"),
     ({}, r"^ik\.tasks\[0\]\.kind: must be one of the IK task kinds"),
-    ({"kind": "frame_height", "frame": "ELBOW"}, r"^ik\.tasks\[0\]\.frame: must name a body of the robot "
-                                                 r"\(\[.*'L_ELBOW_P_S'.*\]\) or one of its frames \(\[.*'left_sole'"),
-    ({"kind": "frame_height"}, r"^ik\.tasks\[0\]\.frame: must name a body of the robot .*, got ''"),
+    ({"kind": "frame_height", "frame": "ELBOW"}, r"^ik\.tasks\[0\]\.frame: must name one of the robot's frames "
+                                                 r"\['base', 'torso', 'left_sole', .*\] or a body or frame of "
+                                                 r"its model \(\[.*'L_ELBOW_P_S'.*\]\), got 'ELBOW'$"),
+    ({"kind": "frame_height"}, r"^ik\.tasks\[0\]\.frame: must name one of the robot's frames .*, got ''$"),
     ({"kind": "frame_height", "frame": ELBOW, "params": {"hieght": 1.0}},
      r"^ik\.tasks\[0\]\.params\.hieght: unknown field; ik\.tasks\[0\]\.params has \['height'\]"),
     ({"kind": "frame_height", "frame": ELBOW, "params": {"height": 11.0}},

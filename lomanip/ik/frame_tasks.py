@@ -2,22 +2,25 @@
 
 ``frame_height`` (1 row): the world height of ``frame``'s origin held at ``params.height`` [m] (absent: its height
 in the nominal posture, the solver's ``q_nominal`` when the IK is built). Row: the z row of the origin's translational
-Jacobian; desired velocity k (height - z), capped at ``ik.max_feedback_speed``. E.g. the torso kept at its height::
+Jacobian; desired velocity k (height - z), capped at ``ik.max_feedback_speed``. E.g. the torso kept at 0.9 m (the
+frames ``base``, ``torso``, ``left_sole``, ... are the robot model's, whatever its links are called)::
 
     ik:
       tasks:
-        - {kind: frame_height, frame: WAIST_R_S, weight: 100.0, gain: 20.0, params: {height: 0.9}}
+        - {kind: frame_height, frame: torso, weight: 100.0, gain: 20.0, params: {height: 0.9}}
 
 ``frame_position`` (3 rows): ``frame``'s origin held at the point ``params.x, y, z`` [m] of the walking frame (each
 absent: the frame's coordinate in the nominal posture). The walking frame has its origin at the mean of the two sole
 targets and its x axis along the target yaw (the base's and torso's, the soles' mean yaw); its motion is not fed
 forward (feedback only). Rows: the origin's translational Jacobian; desired velocity k (target - position), capped
-at ``ik.max_feedback_speed``. E.g. the elbows kept out from the body, lightly::
+at ``ik.max_feedback_speed``. E.g. the elbows kept out from the body, lightly (``frame``: the elbow links' names in
+the robot's URDF)::
 
     ik:
       tasks:
-        - {kind: frame_position, name: left_elbow, frame: L_ELBOW_P_S, weight: 10.0, gain: 10.0, params: {y: 0.3}}
-        - {kind: frame_position, name: right_elbow, frame: R_ELBOW_P_S, weight: 10.0, gain: 10.0, params: {y: -0.3}}
+        - {kind: frame_position, name: left_elbow, frame: <left elbow link>, weight: 10.0, gain: 10.0, params: {y: 0.3}}
+        - {kind: frame_position, name: right_elbow, frame: <right elbow link>, weight: 10.0, gain: 10.0,
+           params: {y: -0.3}}
 
 Both report the norm of their last position error as ``task.error`` (``WholeBodyIK.task(name).error``).
 """
@@ -26,13 +29,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import ClassVar, Optional
 
 import numpy as np
 
 from lomanip.config.schema import Section, num
 from lomanip.ik.registry import register_task
 from lomanip.ik.tasks import KV, ZERO3, IkTask, feedback
+from lomanip.layouts import FEET
 
 X_MAX = 10.0  # m: how far from the world origin (frame_height) or the feet (frame_position) a target may lie
 
@@ -55,9 +59,10 @@ class FramePositionParams(Section):
 
 
 class _FramePointTask(IkTask):
-    """A task on the translational velocity of ``frame``'s origin in world."""
+    """A task on the translational velocity of ``frame``'s origin in world (its rows ``axes`` of x, y, z)."""
 
     needs_frame = True
+    axes: ClassVar[slice] = slice(0, 3)
 
     def bind(self, ik, J, w):
         super().bind(ik, J, w)
@@ -68,6 +73,12 @@ class _FramePointTask(IkTask):
         self._origin = np.zeros(3)
         self._vmax = ik.cfg.max_feedback_speed
 
+    def origin_rows(self) -> list:
+        """The frame origin's translational velocity Jacobian (rows ``axes``) written into J; its position in world."""
+        frame, ctx, W = self.frame, self._ctx, self._W
+        self.J[:] = self._jac(ctx, KV, frame, self._origin, W, W)[self.axes]
+        return frame.CalcPoseInWorld(ctx).translation().tolist()
+
     def nominal(self, ik) -> tuple[list, list, float]:
         """The frame's origin, the mean of the soles and their mean yaw in the nominal posture ``ik.q_nominal`` (the
         solver's context is left at the configuration it had)."""
@@ -75,7 +86,7 @@ class _FramePointTask(IkTask):
         q = plant.GetPositions(ctx)
         plant.SetPositions(ctx, ik.q_nominal)
         p = self.frame.CalcPoseInWorld(ctx).translation().tolist()
-        soles = [ik.frame_pose(f"{s}_sole") for s in ("left", "right")]
+        soles = [ik.frame_pose(f"{s}_sole") for s in FEET]
         plant.SetPositions(ctx, q)
         mid = (0.5 * (soles[0][0] + soles[1][0])).tolist()
         yaw = math.atan2(sum(R[1, 0] for _, R in soles), sum(R[0, 0] for _, R in soles))
@@ -89,6 +100,7 @@ class FrameHeightTask(_FramePointTask):
     kind = "frame_height"
     params_schema = FrameHeightParams
     size = 1
+    axes = slice(2, 3)
 
     def bind(self, ik, J, w):
         super().bind(ik, J, w)
@@ -96,9 +108,7 @@ class FrameHeightTask(_FramePointTask):
         self.height = self.nominal(ik)[0][2] if height is None else float(height)
 
     def update(self, q, t):
-        frame, ctx, W = self.frame, self._ctx, self._W
-        self.J[:] = self._jac(ctx, KV, frame, self._origin, W, W)[2:3]
-        e = self.height - frame.CalcPoseInWorld(ctx).translation().tolist()[2]
+        e = self.height - self.origin_rows()[2]
         self.error = abs(e)
         vmax, v = self._vmax, self.k * e
         return (vmax if v > vmax else -vmax if v < -vmax else v,)
@@ -130,9 +140,7 @@ class FramePositionTask(_FramePointTask):
                 0.5 * (f0[2] + f1[2]) + z)
 
     def update(self, q, t):
-        frame, ctx, W = self.frame, self._ctx, self._W
-        self.J[:] = self._jac(ctx, KV, frame, self._origin, W, W)
-        px, py, pz = frame.CalcPoseInWorld(ctx).translation().tolist()
+        px, py, pz = self.origin_rows()
         tx, ty, tz = self.target(t)
         e = (tx - px, ty - py, tz - pz)
         self.error = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])

@@ -7,6 +7,7 @@ from __future__ import annotations
 from lomanip.config.controller import IkConfig, IkTaskConfig
 from lomanip.config.schema import ConfigError, join, section_data, undeclared_numeric_fields
 from lomanip.ik.tasks import IkTask, builtin_tasks
+from lomanip.layouts import FEET, HANDS
 
 TASK_KINDS: dict[str, type[IkTask]] = {}
 
@@ -25,19 +26,30 @@ def register_task(cls: type[IkTask]) -> type[IkTask]:
     return cls
 
 
+def named_frames(robot) -> dict:
+    """The frames every robot has, by the names the IK gives them: ``base`` (the floating base's body frame),
+    ``torso``, ``left_sole``, ``right_sole``, ``left_gripper``, ``right_gripper``."""
+    return {"base": robot.base_body.body_frame(), "torso": robot.torso_frame,
+            **{f"{s}_sole": robot.sole_frames[s] for s in FEET},
+            **{f"{s}_gripper": robot.gripper_frames[s] for s in HANDS}}
+
+
 def robot_frame(robot, name: str, path: str):
-    """The frame ``name`` (a body or frame name) of the robot's model instance; ConfigError at ``path`` naming the
-    robot's bodies and its frames other than joint frames if there is none."""
+    """The frame ``name`` of the robot: one of ``named_frames`` or a body or frame name of its model instance;
+    ConfigError at ``path`` naming them (the bodies, then the frames other than joint frames) if there is none."""
     plant = robot.plant
+    named = named_frames(robot)
+    if name in named:
+        return named[name]
     if name and plant.HasFrameNamed(name, robot.instance):
         return plant.GetFrameByName(name, robot.instance)
     bodies = [plant.get_body(i).name() for i in plant.GetBodyIndices(robot.instance)]
     joint_frames = {f.name() for j in plant.GetJointIndices(robot.instance)
                     for f in (plant.get_joint(j).frame_on_parent(), plant.get_joint(j).frame_on_child())}
     frames = [plant.get_frame(i).name() for i in plant.GetFrameIndices(robot.instance)]
-    others = sorted(set(frames) - set(bodies) - joint_frames)
-    raise ConfigError(f"{path}: must name a body of the robot ({sorted(bodies)}) or one of its frames ({others}), "
-                      f"got {name!r}")
+    others = sorted(set(frames) - set(bodies) - joint_frames - set(named))
+    raise ConfigError(f"{path}: must name one of the robot's frames {list(named)} or a body or frame of its model "
+                      f"({sorted(bodies) + others}), got {name!r}")
 
 
 def make_task(entry: IkTaskConfig, robot, path: str) -> IkTask:

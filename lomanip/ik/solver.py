@@ -25,9 +25,8 @@ import scipy.sparse as sp
 from scipy.linalg.lapack import dposv
 
 from lomanip.config.controller import IkConfig
-from lomanip.ik.registry import build_tasks
+from lomanip.ik.registry import build_tasks, named_frames
 from lomanip.ik.tasks import CoMTask, GripperTask, IkTask, SoleTask, TickTargets
-from lomanip.layouts import FEET, HANDS
 from lomanip.qp import INF, CscPattern
 from lomanip.robot.plant import Robot
 from lomanip.spatial import clamp
@@ -90,12 +89,7 @@ class WholeBodyIK:
         self._q_lo = lo[7:] + margin
         self._q_hi = hi[7:] - margin
         self._v_max = cfg.velocity_limit_scale * plant.GetVelocityUpperLimits()[6:]
-        self._frames = {
-            **{f"{s}_sole": robot.sole_frames[s] for s in FEET},
-            **{f"{s}_gripper": robot.gripper_frames[s] for s in HANDS},
-            "base": robot.base_body.body_frame(),
-            "torso": robot.torso_frame,
-        }
+        self._frames = named_frames(robot)
         nv = self.nv
         self._osqp = osqp.OSQP()
         self._pattern = CscPattern(np.triu(np.ones((nv, nv), dtype=bool)))

@@ -162,26 +162,40 @@ class _FrameTask(IkTask):
         self._origin = np.zeros(3)
         self._vmax, self._wmax = ik.cfg.max_feedback_speed, ik.cfg.max_feedback_rate
 
+    def spatial_rows(self) -> list:
+        """The frame's spatial velocity Jacobian (6 rows) written into J; the rows of its pose in world (4 x 4)."""
+        frame, ctx, W = self.frame, self._ctx, self._W
+        self.J[:] = self._jac(ctx, KV, frame, self._origin, W, W)
+        return frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist()
 
-class SoleTask(_FrameTask, _ReportedTask):
+
+class _LimbTask(_FrameTask, _ReportedTask):
+    """Limb ``index``'s frame (of ``limbs``, named ``<limb>_<part>``): 6 rows, its position error reported in
+    ``last_errors[first_slot + index]``."""
+
+    size = 6
+    limbs: ClassVar[tuple[str, ...]] = FEET
+    part: ClassVar[str] = ""
+    first_slot: ClassVar[int] = 0
+
+    def __init__(self, index: int, frame, weight: float, gain: float):
+        super().__init__(f"{self.limbs[index]}_{self.part}", weight, gain, frame=frame)
+        self.index, self.slot = index, self.first_slot + index
+
+
+class SoleTask(_LimbTask):
     """Sole ``index`` (of ``FEET``): its frame's angular and linear velocity in world (6 rows), rows = the foot
     velocity command + k (orientation error; position error). Reports the position error in ``last_errors[1 +
     index]`` and its position in ``ik.sole_positions[index]``."""
 
-    size = 6
-
-    def __init__(self, index: int, frame, weight: float, gain: float):
-        super().__init__(f"{FEET[index]}_sole", weight, gain, frame=frame)
-        self.index, self.slot = index, 1 + index
+    limbs, part, first_slot = FEET, "sole", 1
 
     def bind(self, ik, J, w):
         super().bind(ik, J, w)
         self._positions = ik.sole_positions
 
     def update(self, q, t):
-        i, frame, ctx, W = self.index, self.frame, self._ctx, self._W
-        m = frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist()
-        self.J[:] = self._jac(ctx, KV, frame, self._origin, W, W)
+        i, m = self.index, self.spatial_rows()
         p = (m[0][3], m[1][3], m[2][3])
         self._positions[i] = p
         tp, tv = t.foot[i], t.foot_vel[i]
@@ -192,17 +206,13 @@ class SoleTask(_FrameTask, _ReportedTask):
                                                                                               self._vmax)
 
 
-class GripperTask(_FrameTask, _ReportedTask):
+class GripperTask(_LimbTask):
     """Gripper ``index`` (of ``HANDS``), while its hand is active: its frame's angular and linear velocity in world (6
     rows), rows = k (orientation error; position error) toward the hand target, weight ``weight``. An inactive hand's
     rows and weights are zero (set once, when it leaves contact). Reports the position error in ``last_errors[3 +
     index]`` (kept from the last active tick)."""
 
-    size = 6
-
-    def __init__(self, index: int, frame, weight: float, gain: float):
-        super().__init__(f"{HANDS[index]}_gripper", weight, gain, frame=frame)
-        self.index, self.slot = index, 3 + index
+    limbs, part, first_slot = HANDS, "gripper", 3
 
     def bind(self, ik, J, w):
         super().bind(ik, J, w)
@@ -217,9 +227,7 @@ class GripperTask(_FrameTask, _ReportedTask):
                 self.J[:] = 0.0
                 self._live = False
             return _ZERO6
-        frame, ctx, W = self.frame, self._ctx, self._W
-        m = frame.CalcPoseInWorld(ctx).GetAsMatrix4().tolist()
-        self.J[:] = self._jac(ctx, KV, frame, self._origin, W, W)
+        m = self.spatial_rows()
         tp = t.hand[i]
         e = (tp[0] - m[0][3], tp[1] - m[1][3], tp[2] - m[2][3])
         self._errors[self.slot] = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])

@@ -108,6 +108,13 @@ class WholeBodyIK:
         m = sum(t.size for t in self.tasks)
         self._J = np.zeros((m, nv))
         self._w = np.zeros(m)
+        # per-tick buffers: w J, H, g and the velocity bounds
+        self._w_col = self._w[:, None]
+        self._WJ = np.empty((m, nv))
+        self._H = np.empty((nv, nv))
+        self._g = np.empty(nv)
+        self._lo = np.empty(nv - 6)
+        self._hi = np.empty(nv - 6)
         r = 0
         for task in self.tasks:
             task.bind(self, self._J[r : r + task.size], self._w[r : r + task.size])
@@ -159,15 +166,19 @@ class WholeBodyIK:
         for task in self._row_tasks:  # each writes its rows of J (and w) and gives its desired row velocities
             rows += task.update(q, t)
         J = self._J
-        WJ = self._w[:, None] * J
-        H = J.T @ WJ
-        g = WJ.T @ rows
+        WJ = np.multiply(self._w_col, J, out=self._WJ)
+        H = np.matmul(J.T, WJ, out=self._H)
+        g = np.matmul(WJ.T, rows, out=self._g)
         for task in self._direct_tasks:  # terms of their own: the posture
             task.add_to_qp(H, g, q)
-        # bounds over the tick
+        # bounds over the tick: (limit - q) / dt within the velocity limits
         qj = q[7:]
-        lo = np.maximum((self._q_lo - qj) * self._inv_dt, self._v_min)
-        hi = np.minimum((self._q_hi - qj) * self._inv_dt, self._v_max)
+        lo = np.subtract(self._q_lo, qj, out=self._lo)
+        lo *= self._inv_dt
+        np.maximum(lo, self._v_min, out=lo)
+        hi = np.subtract(self._q_hi, qj, out=self._hi)
+        hi *= self._inv_dt
+        np.minimum(hi, self._v_max, out=hi)
         np.minimum(lo, hi, out=lo)  # a joint already beyond a limit may only move back
         _, v, info = dposv(H, g)  # H is symmetric positive definite (regularised): Cholesky
         if info != 0:

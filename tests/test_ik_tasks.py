@@ -58,12 +58,13 @@ def robot():
     return control_robot()
 
 
-def standing(ik, q, hands_active=(False, False)):
-    """solve_floats' targets that hold ``q``'s CoM, soles and grippers where they are (yaw 0, no feed-forward)."""
+def standing(ik, q):
+    """solve_floats' targets that hold ``q``'s CoM and soles where they are (yaw 0, no feed-forward), the hands
+    inactive (their targets at the grippers)."""
     ik.set_q(q)
     foot = [list(ik.frame_pose(f"{s}_sole")[0]) + [0.0, 0.0, 0.0] for s in FEET]
     hand = [list(ik.frame_pose(f"{s}_gripper")[0]) + [0.0, -math.pi / 2, 0.0] for s in HANDS]
-    return (ik.com().tolist(), [0.0] * 3, foot, [[0.0] * 6] * 2, hand, list(hands_active), 0.0)
+    return (ik.com().tolist(), [0.0] * 3, foot, [[0.0] * 6] * 2, hand, [False, False], 0.0)
 
 
 def run(ik, q, args, ticks):
@@ -72,7 +73,8 @@ def run(ik, q, args, ticks):
     return q
 
 
-def frame_position(robot, ik, q, name):
+def origin_of(robot, ik, q, name):
+    """The world position of frame ``name``'s origin at ``q``."""
     ik.set_q(q)
     return robot.plant.GetFrameByName(name).CalcPoseInWorld(ik.ctx).translation()
 
@@ -174,14 +176,14 @@ def test_every_registered_kind_gives_its_params_ranges():
 # ---------------------------------------------------------------------------------------------------- shipped kinds
 def test_frame_height_raises_the_elbow_5cm_while_the_feet_and_com_hold(robot):
     nominal = robot.q_nominal
-    z0 = frame_position(robot, WholeBodyIK(robot, IkConfig(), DT, nominal), nominal, ELBOW)[2]
+    z0 = origin_of(robot, WholeBodyIK(robot, IkConfig(), DT, nominal), nominal, ELBOW)[2]
     cfg = with_tasks({"kind": "frame_height", "frame": ELBOW, "weight": 1e4, "gain": 50.0,
                       "params": {"height": z0 + 0.05}})
     ik = WholeBodyIK(robot, cfg, DT, nominal)
     args = standing(ik, nominal)
     q = run(ik, nominal.copy(), args, 300)
     # within the posture's pull (2e-5 m); the CoM 1e-5 m off, the soles 3e-7 m
-    assert frame_position(robot, ik, q, ELBOW)[2] == pytest.approx(z0 + 0.05, abs=5e-5)
+    assert origin_of(robot, ik, q, ELBOW)[2] == pytest.approx(z0 + 0.05, abs=5e-5)
     assert ik.task("frame_height").error < 5e-5
     assert np.all(held(ik, q, args) < 5e-5)
 
@@ -191,7 +193,7 @@ def test_frame_height_without_a_height_holds_the_nominal_one(robot):
     context."""
     q_nominal = robot.q_nominal.copy()
     q_nominal[6] -= 0.05  # the base 5 cm lower than the robot's nominal posture
-    z0 = frame_position(robot, WholeBodyIK(robot, IkConfig(), DT, q_nominal), q_nominal, "WAIST_R_S")[2]
+    z0 = origin_of(robot, WholeBodyIK(robot, IkConfig(), DT, q_nominal), q_nominal, "WAIST_R_S")[2]
     assert z0 == pytest.approx(0.8957, abs=1e-4)
     ik = WholeBodyIK(robot, with_tasks({"kind": "frame_height", "frame": "WAIST_R_S"}), DT, q_nominal)
     assert ik.task("frame_height").height == z0
@@ -205,7 +207,7 @@ def test_frame_position_holds_a_point_of_the_walking_frame(robot):
                       "params": {"y": 0.35}})
     ik = WholeBodyIK(robot, cfg, DT, nominal)
     task = ik.task("frame_position")
-    p0 = frame_position(robot, ik, nominal, ELBOW)
+    p0 = origin_of(robot, ik, nominal, ELBOW)
     ik.set_q(nominal)
     mid = 0.5 * (ik.frame_pose("left_sole")[0] + ik.frame_pose("right_sole")[0])
     # x and z absent: the nominal posture's, in the walking frame (yaw 0 here); y given
@@ -213,7 +215,7 @@ def test_frame_position_holds_a_point_of_the_walking_frame(robot):
     args = standing(ik, nominal)
     q = run(ik, nominal.copy(), args, 300)
     # 6 cm out, within 1e-4 m (the posture's pull); the CoM 6e-5 m off
-    np.testing.assert_allclose(frame_position(robot, ik, q, ELBOW), mid + task.point, atol=1.5e-4)
+    np.testing.assert_allclose(origin_of(robot, ik, q, ELBOW), mid + task.point, atol=1.5e-4)
     assert np.all(held(ik, q, args) < 1e-4)
     # the walking frame: origin at the sole targets' mean, x along the target yaw
     t = TickTargets()

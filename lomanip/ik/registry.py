@@ -17,8 +17,6 @@ def register_task(cls: type[IkTask]) -> type[IkTask]:
     every number a range (lomanip.config.schema's helpers)."""
     if not cls.kind:
         raise ValueError(f"{cls.__name__}.kind must name the task kind")
-    if cls.size <= 0 and cls.add_to_qp is IkTask.add_to_qp:
-        raise ValueError(f"{cls.__name__} has no rows (size) and adds no terms of its own (add_to_qp)")
     if cls.params_schema is not None and undeclared_numeric_fields(cls.params_schema):
         raise ValueError(f"{cls.__name__}.params_schema: numbers without a range: "
                          f"{undeclared_numeric_fields(cls.params_schema)}")
@@ -72,7 +70,10 @@ def make_task(entry: IkTaskConfig, robot, path: str) -> IkTask:
         params = None
     else:
         params = cls.params_schema(**section_data(cls.params_schema, given, where)).validate(where)
-    return cls(entry.name or entry.kind, entry.weight, entry.gain, frame=frame, params=params)
+    task = cls(entry.name or entry.kind, entry.weight, entry.gain, frame=frame, params=params)
+    if task.size <= 0 and cls.add_to_qp is IkTask.add_to_qp:
+        raise ValueError(f"{cls.__name__} has no rows (size) and adds no terms of its own (add_to_qp)")
+    return task
 
 
 def build_tasks(cfg: IkConfig, robot, path: str = "ik") -> list[IkTask]:

@@ -109,10 +109,11 @@ class HandImpedanceConfig(Section):
 class IkTaskConfig(Section):
     """A task added to the whole-body IK's built-in ones (``ik.tasks``): ``kind`` names a task kind registered with
     ``lomanip.ik.register_task`` (shipped: ``frame_height``, ``frame_position``; lomanip/ik/frame_tasks.py documents
-    them), ``name`` how the solver names it ("": the kind), ``frame`` the robot frame it acts on (a body or frame name
-    of the robot model; "" for a kind that takes none), ``weight`` and ``gain`` as the built-in tasks' (the gain a
-    per-second rate, exact over one tick), ``params`` the kind's own numbers, checked by its schema when the IK is
-    built."""
+    them), ``name`` how the solver names it ("": the kind), ``frame`` the robot frame it acts on (``base``, ``torso``,
+    ``left_sole``, ``right_sole``, ``left_gripper``, ``right_gripper``, whatever the robot's links are called, or a
+    body or frame name of its model; "" for a kind that takes none), ``weight`` and ``gain`` as the built-in tasks'
+    (the gain a per-second rate, exact over one tick), ``params`` the kind's own numbers, checked by its schema when
+    the IK is built."""
 
     kind: str = ""
     name: str = ""

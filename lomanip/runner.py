@@ -6,15 +6,17 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from lomanip import config as cfgmod
-from lomanip.diagram import ClosedLoop, build_closed_loop
+from lomanip.diagram import BlockSpec, ClosedLoop, build_closed_loop
 from lomanip.logs import Log
 from lomanip.metrics import analysis_metrics, closed_loop_metrics, object_metrics
 from lomanip.outputs import OutputDir, check_output_dir
+from lomanip.plots import plot_run
 
 
 def metric_inputs(loop: ClosedLoop) -> dict:
@@ -53,13 +55,13 @@ def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConf
 
 
 def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, progress: bool | str = False,
-                 plot: bool = False, stop=None) -> tuple[Log, dict]:
+                 plot: bool = False, stop=None, blocks: Sequence[BlockSpec] = ()) -> tuple[Log, dict]:
     """Build and simulate ``cfg``'s closed loop; with ``out``, write its files there (``out`` is checked before
     anything is built, see ``lomanip.outputs``; config.yaml is the resolved scenario). ``stop``: a
-    ``threading.Event`` that ends the run early."""
+    ``threading.Event`` that ends the run early. ``blocks``: more blocks in the loop (``build_closed_loop``)."""
     if out is not None:
         check_output_dir(out)
-    loop = build_closed_loop(cfg)
+    loop = build_closed_loop(cfg, blocks)
     log, info = loop.simulate(progress=progress, stop=stop)
     inputs = metric_inputs(loop)
     log.meta["metric_inputs"] = {k: np.asarray(v).tolist() for k, v in inputs.items()}
@@ -76,7 +78,5 @@ def write_run(out: str | Path, log: Log, cfg: cfgmod.ScenarioConfig, metrics: di
         (staged.path / "config.yaml").write_text(cfgmod.dump_scenario(cfg))
         (staged.path / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
         if plot:
-            from lomanip.plots import plot_run
-
             plot_run(staged.path)
         return staged.commit()

@@ -13,7 +13,7 @@ from lomanip.config.models import RobotModel
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError
 from lomanip.dynamics import zmp_scale_offset_arrays
-from lomanip.ik import IkTargets, WholeBodyIK
+from lomanip.ik import IkTargets, WholeBodyIK, build_tasks
 from lomanip.layouts import FEET, HANDS
 from lomanip.objects import ManipulatedObject, make_object
 from lomanip.plan import ObjectPlan, ReferencePlan, check_applied_hand_loads
@@ -40,11 +40,6 @@ class ScenarioSetup:
     grasp_rotations: dict | None = None  # hand -> gripper orientation in the object frame
 
     @property
-    def mass(self) -> float:
-        """The mass the controller plans with (``robot.mass`` of the resolved scenario)."""
-        return self.cfg.robot.mass
-
-    @property
     def active_hands(self) -> list[float]:
         """1.0 for each hand with a task (holding the object, or in contact), 0.0 otherwise."""
         held = self.object.held_hands if self.object is not None else ()
@@ -59,6 +54,7 @@ def scenario_setup(cfg: ScenarioConfig) -> ScenarioSetup:
     cfg = resolve(cfg)
     model = scenario_robot(cfg)
     ctrl = control_robot(model)
+    build_tasks(cfg.ik, ctrl)  # the IK's added tasks checked against the robot now (their kinds, frames, params)
     mass = cfg.robot.mass
     obj = make_object(cfg)
     start = obj.start_midpoint() if obj is not None else None  # resolve put it into plan.midpoint (in degrees)

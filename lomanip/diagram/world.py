@@ -6,8 +6,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import FixedOffsetFrame, LinearBushingRollPitchYaw
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.diagram.setup import ScenarioSetup, scenario_setup
@@ -68,8 +72,6 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
     plant.Finalize()
     plant.SetDefaultPositions(robot.instance, setup.q0)
     if obj is not None:
-        from pydrake.math import RigidTransform, RollPitchYaw
-
         pose0 = setup.object_pose0
         plant.SetDefaultFloatingBaseBodyPose(world.object.body, RigidTransform(RollPitchYaw(pose0[3:]), pose0[:3]))
         filter_collisions(scene_graph, robot_floor, robot.sole_geometry_ids, world.object.floor_contacts,
@@ -89,9 +91,6 @@ def add_world(builder: DiagramBuilder, setup: ScenarioSetup) -> World:
 def add_grasp(plant, robot, body, obj, rotations: dict, grasp) -> list:
     """A LinearBushingRollPitchYaw between each holding gripper and its grasp point on ``body``, the grasp frame
     oriented as the gripper is at the start (so the couplings start unstretched)."""
-    from pydrake.math import RigidTransform, RotationMatrix
-    from pydrake.multibody.tree import FixedOffsetFrame, LinearBushingRollPitchYaw
-
     out = []
     points = obj.grasp_points()
     for side in HANDS:
@@ -110,8 +109,6 @@ def add_grasp(plant, robot, body, obj, rotations: dict, grasp) -> list:
 
 def filter_collisions(scene_graph, robot_floor_ids, sole_ids, object_contacts, region_ids) -> None:
     """Soles touch only the robot's floor, the object's floor contacts only the regions."""
-    from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
-
     manager = scene_graph.collision_filter_manager()
     if region_ids:
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(list(region_ids)),
@@ -127,8 +124,6 @@ def build_plant_only(cfg: ScenarioConfig, inputs=None) -> tuple[Diagram, object]
 
     ``inputs``: (desired_state, actuation) Drake trajectories (e.g. zero-order holds of what a closed loop fed its
     plant) played by C++ ``TrajectorySource``s instead: the physics of that motion without the controller."""
-    from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
-
     setup = scenario_setup(cfg)
     builder = DiagramBuilder()
     world = add_world(builder, setup)

@@ -1,7 +1,13 @@
 """Run logs: named channels sampled at the controller period, saved as one ``log.npz``.
 
-A log holds ``time`` (N,) and channels ``name -> (N, width)`` arrays, plus ``meta`` (the resolved config as YAML,
-package versions). ``lomanip plot`` works from a saved log alone.
+A log holds ``time`` (N,) and channels ``name -> (N, width)`` arrays, named ``block.signal`` (``est.zmp``,
+``ref.left_foot_pose``), plus ``meta`` (the resolved config as YAML, package versions). ``lomanip plot`` works from a
+saved log alone.
+
+Read a channel by block and signal, ``log.est.zmp`` (any block's, a user's too; ``log["est.zmp"]`` is the same
+array), and the packed or per-limb channels through the structured accessors, in the limb order of
+``lomanip.layouts``: ``hand_wrenches()`` (measured, unpacked), ``planned_hand_wrenches()``, ``foot_poses()``,
+``sole_poses()``, ``hand_poses()``.
 """
 
 from __future__ import annotations
@@ -9,11 +15,57 @@ from __future__ import annotations
 import json
 import zipfile
 from dataclasses import dataclass, field
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
 
 from lomanip.config.schema import ConfigError
+from lomanip.layouts import FEET, HANDS, unpack_hand_wrenches
+
+
+class LogBlock:
+    """The signals of one block of a log, by attribute: ``log.est`` is a LogBlock, ``log.est.zmp`` its ``est.zmp``
+    array. A signal the block does not have is an AttributeError naming those it has."""
+
+    __slots__ = ("_log", "_name")
+
+    def __init__(self, log: "Log", name: str):
+        self._log = log
+        self._name = name
+
+    @property
+    def signals(self) -> list[str]:
+        """The block's signal names (the part of its channel names after ``block.``), sorted."""
+        return _names_under(self._log.channels, self._name)
+
+    def __getattr__(self, signal: str):
+        if signal.startswith("__") or signal in LogBlock.__slots__:
+            raise AttributeError(signal)
+        return _lookup(self._log, f"{self._name}.{signal}",
+                       lambda: f"log block {self._name!r} has no signal {signal!r}; its signals: {self.signals}")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.signals))
+
+    def __repr__(self) -> str:
+        return f"<log block {self._name!r}: {self.signals}>"
+
+
+def _names_under(channels: dict, prefix: str) -> list[str]:
+    """The distinct next name components under ``prefix`` ("" for the top level) in the channel names."""
+    start = f"{prefix}." if prefix else ""
+    return sorted({k[len(start):].split(".", 1)[0] for k in channels if k.startswith(start)})
+
+
+def _lookup(log: "Log", name: str, message):
+    """The channel ``name``, or the block of the channels under it; else AttributeError(``message()``)."""
+    channels = log.channels
+    if name in channels:
+        return channels[name]
+    if any(k.startswith(name + ".") for k in channels):
+        return LogBlock(log, name)
+    raise AttributeError(message())
 
 
 @dataclass
@@ -30,6 +82,58 @@ class Log:
 
     def __contains__(self, name: str) -> bool:
         return name in self.channels
+
+    def __getattr__(self, name: str):
+        """``log.BLOCK``: the LogBlock of the channels ``BLOCK.*`` (only reached for names that are not attributes of
+        Log: a block named like one, e.g. ``time``, is ``log.block("time")``)."""
+        if name.startswith("__") or "channels" not in self.__dict__:  # dunders; copy/pickle before the fields exist
+            raise AttributeError(name)
+        return _lookup(self, name, lambda: f"log has no block {name!r}; its blocks: {self.blocks}")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.blocks))
+
+    @property
+    def blocks(self) -> list[str]:
+        """The names of the blocks the channels come from (the part before the first dot), sorted."""
+        return _names_under(self.channels, "")
+
+    def block(self, name: str) -> LogBlock:
+        """The channels ``name.*`` as a LogBlock (``log.block("est")`` is ``log.est``); AttributeError naming the
+        log's blocks when there is none."""
+        block = _lookup(self, name, lambda: f"log has no block {name!r}; its blocks: {self.blocks}")
+        if not isinstance(block, LogBlock):
+            raise AttributeError(f"log: {name!r} is a channel, not a block")
+        return block
+
+    # ------------------------------------------------------------------ the packed and per-limb channels
+    def hand_wrenches(self, block: str = "est") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The measured hand wrenches (``est.hand_wrenches``, on the robot, world frame) as (positions, moments,
+        forces), each (N, len(HANDS), 3) in HANDS order (lomanip.layouts.unpack_hand_wrenches)."""
+        return unpack_hand_wrenches(self.block(block).hand_wrenches)
+
+    def planned_hand_wrenches(self, block: str = "ref") -> tuple[np.ndarray, np.ndarray]:
+        """The planned hand wrenches (``ref.{left,right}_hand_wrench``, spatial forces on the robot, world frame) as
+        (moments, forces), each (N, len(HANDS), 3) in HANDS order."""
+        w = self._per_limb(block, HANDS, "hand_wrench")
+        return w[:, :, :3], w[:, :, 3:]
+
+    def foot_poses(self, block: str = "ref") -> np.ndarray:
+        """(N, len(FEET), 6) the feet's poses ``{block}.{foot}_foot_pose`` [x, y, z, roll, pitch, yaw], FEET order
+        (the plan's by default)."""
+        return self._per_limb(block, FEET, "foot_pose")
+
+    def sole_poses(self, block: str = "est") -> np.ndarray:
+        """(N, len(FEET), 6) the soles' measured poses ``{block}.{foot}_sole_pose``, FEET order."""
+        return self._per_limb(block, FEET, "sole_pose")
+
+    def hand_poses(self, block: str = "ref") -> np.ndarray:
+        """(N, len(HANDS), 6) the hands' planned poses ``{block}.{hand}_hand_pose``, HANDS order."""
+        return self._per_limb(block, HANDS, "hand_pose")
+
+    def _per_limb(self, block: str, limbs: tuple[str, ...], signal: str) -> np.ndarray:
+        b = self.block(block)
+        return np.stack([getattr(b, f"{limb}_{signal}") for limb in limbs], axis=1)
 
     def save(self, path: str | Path) -> Path:
         path = Path(path)
@@ -75,8 +179,6 @@ class Log:
 
 def versions(robot_distribution: str | None = None) -> dict:
     """Versions of the packages a result depends on (with the one the robot's URDF comes from)."""
-    from importlib.metadata import PackageNotFoundError, version
-
     out = {}
     for pkg in ("lomanip", "drake", "osqp", "numpy", "scipy") + ((robot_distribution,) if robot_distribution else ()):
         try:

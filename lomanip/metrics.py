@@ -8,7 +8,7 @@ import numpy as np
 
 from lomanip.logs import Log
 from lomanip.geometry import footprint, point_in_convex_hull
-from lomanip.layouts import FEET
+from lomanip.layouts import FEET, HANDS
 from lomanip.spatial import rotation_rpy
 
 
@@ -29,14 +29,14 @@ def zmp_in_support_ratio(log: Log, points: np.ndarray, mask: np.ndarray | None =
     """Share of ticks where the measured ZMP is inside the support polygon: the hull of the sole footprints (contact
     points) at their planned poses of the feet the plan has in contact, and, with ``include_loaded``, of the feet that
     measurably carry load (> ``loaded`` N: a foot whose lift-off lags the plan by a few ms is still support)."""
-    contact = log["ref.contact_phase"] > 0.5
+    contact = log.ref.contact_phase > 0.5
     if include_loaded:
-        contact = contact | (log["est.foot_forces"] > loaded)
-    zmp = log["est.zmp"]
+        contact = contact | (log.est.foot_forces > loaded)
+    zmp, feet = log.est.zmp, log.foot_poses()
     idx = np.arange(log.time.size) if mask is None else np.flatnonzero(mask)
     inside = 0
     for k in idx:
-        corners = [footprint(log[f"ref.{f}_foot_pose"][k], points) for i, f in enumerate(FEET) if contact[k, i]]
+        corners = [footprint(feet[k, i], points) for i in range(len(FEET)) if contact[k, i]]
         inside += point_in_convex_hull(zmp[k], np.concatenate(corners), tol=1e-9)
     return inside / max(idx.size, 1)
 
@@ -48,7 +48,7 @@ def torque_peaks(log: Log, start: float = -math.inf, end: float = math.inf) -> d
     if act is None or "plant.actuation" not in log:
         return {}
     window = (log.time >= start) & (log.time <= end)
-    tau = log["plant.actuation"][window]
+    tau = log.plant.actuation[window]
     peaks = np.abs(tau).max(axis=0) if tau.shape[0] else np.zeros(len(act["joints"]))
     return {j: (float(p), float(lim)) for j, p, lim in zip(act["joints"], peaks, act["effort_limits"])}
 
@@ -56,12 +56,13 @@ def torque_peaks(log: Log, start: float = -math.inf, end: float = math.inf) -> d
 def foot_slip(log: Log, min_force: float = 50.0) -> float:
     """Largest horizontal drift of a foot during a stance (planned in contact and loaded) from where it was at the
     stance's start [m]."""
-    contact = log["ref.contact_phase"] > 0.5
-    forces = log["est.foot_forces"]
+    contact = log.ref.contact_phase > 0.5
+    forces = log.est.foot_forces
+    soles = log.sole_poses()
     worst = 0.0
-    for i, f in enumerate(FEET):
+    for i in range(len(FEET)):
         stance = contact[:, i] & (forces[:, i] > min_force)
-        xy = log[f"est.{f}_sole_pose"][:, :2]
+        xy = soles[:, i, :2]
         start = None
         for k in range(stance.size):
             if stance[k]:
@@ -79,12 +80,13 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
     CoM in the initial configuration (start feet-midpoint frame); ``final_midpoint``: the plan's final feet midpoint
     (x, y, yaw). The base's planned final place is the PG's final CoM plus that offset, turned with the final yaw (a
     robot that leans against a load keeps its base where the lean puts it)."""
-    base = log["est.base_pose"]
+    est, pg, st = log.est, log.pg, log.st
+    base = est.base_pose
     settled = log.time >= min(0.5, log.time[-1])
-    dcm_err = log["est.dcm"] - log["pg.dcm"]
-    com_err = log["est.com"][:, :2] - log["pg.com"][:, :2]
+    dcm_err = est.dcm - pg.dcm
+    com_err = est.com[:, :2] - pg.com[:, :2]
     R = rotation_rpy((0.0, 0.0, final_midpoint[2]))
-    planned_base = log["pg.com"][-1, :2] + (R @ base_offset)[:2]
+    planned_base = pg.com[-1, :2] + (R @ base_offset)[:2]
     yaw_err = math.degrees(math.atan2(math.sin(base[-1, 5] - final_midpoint[2]), math.cos(base[-1, 5] - final_midpoint[2])))
     wall = info.get("wall_time", float("nan"))
     peaks = torque_peaks(log)
@@ -102,19 +104,19 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         "zmp_in_support_ratio": zmp_in_support_ratio(log, sole_points, settled),
         "zmp_in_planned_support_ratio": zmp_in_support_ratio(log, sole_points, settled, include_loaded=False),
         "dcm_error_rms": rms(dcm_err[settled]),
-        "dcm_error_st_rms": rms(log["st.dcm_error"][settled]),
+        "dcm_error_st_rms": rms(st.dcm_error[settled]),
         # against (19a) with this run's *measured* gamma_bar_L (as the ST logs it, clamped; the clamp never acts in the
         # shipped scenarios), whether or not the run's ST compensates: the target the full ST would track given the
         # hand wrenches this run feels, defined alike for the full method and its ablations
-        "dcm_error_balance_rms": rms(dcm_err[settled] + log["st.gamma_error_low"][settled]),
-        "zmp_error_rms": rms(log["est.zmp"][settled] - log["pg.zmp"][settled]),
+        "dcm_error_balance_rms": rms(dcm_err[settled] + st.gamma_error_low[settled]),
+        "zmp_error_rms": rms(est.zmp[settled] - pg.zmp[settled]),
         "com_error_rms": rms(com_err[settled]),
         "final_base_error_m": float(np.linalg.norm(base[-1, :2] - planned_base)),
         "final_base_yaw_error_deg": abs(yaw_err),
         "foot_slip_m": foot_slip(log),
         # the largest distance of the measured CoM from where it started (a standing robot's drift)
-        "com_drift_m": float(np.linalg.norm(log["est.com"] - log["est.com"][0], axis=1).max()),
-        "qp_saturated_ratio": float(np.mean(log["qp.saturated"][:, 0] > 0.5)),
+        "com_drift_m": float(np.linalg.norm(est.com - est.com[0], axis=1).max()),
+        "qp_saturated_ratio": float(np.mean(log.qp.saturated[:, 0] > 0.5)),
         "sim_time": float(info.get("sim_time", log.time[-1])),
         "wall_time": float(wall),
         "realtime_factor": float(info.get("sim_time", log.time[-1]) / wall) if wall and wall > 0 else float("nan"),
@@ -140,11 +142,13 @@ def force_phase_metrics(log: Log, start: float, end: float) -> dict:
     m = window_mask(log, start, end)
     if not m.any():
         return {}
-    dev = log["est.zmp"][m] - log["ref.zmp_ref"][m]
-    mid = 0.5 * (log["ref.left_foot_pose"][m, :2] + log["ref.right_foot_pose"][m, :2])
-    com = log["est.com"][m, :2]
-    lean = com - log["ref.kappa"][m, :1] * log["ref.zmp_ref"][m]
-    sway = log["est.com"][m, 1] - mid[:, 1]
+    ref, est = log.ref, log.est
+    feet = log.foot_poses()[m]
+    dev = est.zmp[m] - ref.zmp_ref[m]
+    mid = 0.5 * (feet[:, 0, :2] + feet[:, 1, :2])
+    com = est.com[m, :2]
+    lean = com - ref.kappa[m, :1] * ref.zmp_ref[m]
+    sway = est.com[m, 1] - mid[:, 1]
     return {
         "start": start,
         "end": end,
@@ -153,11 +157,11 @@ def force_phase_metrics(log: Log, start: float, end: float) -> dict:
         "zmp_x_peak_dev": float(np.abs(dev[:, 0]).max()),
         "zmp_y_peak_dev": float(np.abs(dev[:, 1]).max()),
         "com_offset_x": float(np.mean(lean[:, 0])),
-        "expected_com_offset_x": float(np.mean(-log["ref.gamma"][m, 0])),
+        "expected_com_offset_x": float(np.mean(-ref.gamma[m, 0])),
         "com_offset_y": float(np.mean(lean[:, 1])),
-        "expected_com_offset_y": float(np.mean(-log["ref.gamma"][m, 1])),
+        "expected_com_offset_y": float(np.mean(-ref.gamma[m, 1])),
         "com_sway_y_amp": float(0.5 * (sway.max() - sway.min())),
-        "kappa_ref": float(np.mean(log["ref.kappa"][m, 0])),
+        "kappa_ref": float(np.mean(ref.kappa[m, 0])),
     }
 
 
@@ -168,17 +172,18 @@ def disturbance_window_metrics(log: Log, start: float, end: float, period: float
     if not m.any():
         return {}
     t = log.time[m]
-    amp = fitted_amplitude(t, log["st.gamma_error"][m, 0], period)
+    est, pg, st = log.est, log.pg, log.st
+    amp = fitted_amplitude(t, st.gamma_error[m, 0], period)
     out = {
         "start": start,
         "end": end,
         "period": period,
-        "com_err_rms": float(np.sqrt(np.mean((log["est.com"][m, 0] - log["pg.com"][m, 0]) ** 2))),
-        "zmp_err_rms": float(np.sqrt(np.mean((log["est.zmp"][m, 0] - log["pg.zmp"][m, 0]) ** 2))),
-        "dcm_err_rms": float(np.sqrt(np.mean((log["est.dcm"][m, 0] - log["pg.dcm"][m, 0]) ** 2))),
+        "com_err_rms": float(np.sqrt(np.mean((est.com[m, 0] - pg.com[m, 0]) ** 2))),
+        "zmp_err_rms": float(np.sqrt(np.mean((est.zmp[m, 0] - pg.zmp[m, 0]) ** 2))),
+        "dcm_err_rms": float(np.sqrt(np.mean((est.dcm[m, 0] - pg.dcm[m, 0]) ** 2))),
         "gamma_bar_amplitude": amp,
-        "gamma_L_share": fitted_amplitude(t, log["st.gamma_error_low"][m, 0], period) / amp if amp > 0 else 0.0,
-        "gamma_H_share": fitted_amplitude(t, log["st.gamma_error_high"][m, 0], period) / amp if amp > 0 else 0.0,
+        "gamma_L_share": fitted_amplitude(t, st.gamma_error_low[m, 0], period) / amp if amp > 0 else 0.0,
+        "gamma_H_share": fitted_amplitude(t, st.gamma_error_high[m, 0], period) / amp if amp > 0 else 0.0,
     }
     return out
 
@@ -195,19 +200,20 @@ def force_error_response(log: Log, start: float, end: float, axis: int = 0) -> d
     if not m.any():
         return {}
 
-    def mean(name: str, ref: str | None = None) -> float:
-        x = log[name][m, axis]
-        return float(np.mean(x if ref is None else x - log[ref][m, axis]))
+    def mean(signal: np.ndarray, ref: np.ndarray | None = None) -> float:
+        x = signal[m, axis]
+        return float(np.mean(x if ref is None else x - ref[m, axis]))
 
-    gamma, dcm = mean("st.gamma_error"), mean("st.dcm_error")
-    zc, za = mean("st.zmp_command", "pg.zmp"), mean("est.zmp", "pg.zmp")
+    est, pg, st = log.est, log.pg, log.st
+    gamma, dcm = mean(st.gamma_error), mean(st.dcm_error)
+    zc, za = mean(st.zmp_command, pg.zmp), mean(est.zmp, pg.zmp)
     return {
         "start": start,
         "end": end,
         "gamma_bar": gamma,
-        "gamma_bar_low": mean("st.gamma_error_low"),
+        "gamma_bar_low": mean(st.gamma_error_low),
         "dcm_error_st": dcm,
-        "dcm_error_pg": mean("est.dcm", "pg.dcm"),
+        "dcm_error_pg": mean(est.dcm, pg.dcm),
         "zmp_command_error": zc,
         "zmp_error": za,
         "zmp_overshoot": za / zc if zc != 0.0 else float("nan"),
@@ -251,15 +257,15 @@ def object_metrics(log: Log, held: tuple[str, ...] = ("left", "right")) -> dict:
       swings in the grasp; with one hand, relative to its position, the orientation against the plan's);
     - ``hand_force_err_rms``: RMS over time and hands of |f_measured - f_reference| [N] (from 0.5 s on).
     """
-    pose, plan, t = log["object.pose"], log["ref.object_pose"], log.time
+    pose, plan, t = log.object.pose, log.ref.object_pose, log.time
     yaw_err = math.degrees(math.atan2(math.sin(pose[-1, 5] - plan[-1, 5]), math.cos(pose[-1, 5] - plan[-1, 5])))
-    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
-    ref = np.stack([log["ref.left_hand_wrench"][:, 3:6], log["ref.right_hand_wrench"][:, 3:6]], axis=1)
+    positions, _, forces = log.hand_wrenches()
+    _, planned_forces = log.planned_hand_wrenches()
+    planned_poses = log.hand_poses()
     settled = t >= min(0.5, t[-1])
-    err = hands[:, :, 6:9] - ref
-    index = {"left": 0, "right": 1}
-    measured_hands = [hands[:, index[h], :3] for h in held]
-    planned_hands = [log[f"ref.{h}_hand_pose"][:, :3] for h in held]
+    err = forces - planned_forces
+    measured_hands = [positions[:, HANDS.index(h)] for h in held]
+    planned_hands = [planned_poses[:, HANDS.index(h), :3] for h in held]
     measured_grasp = _relative_to_hands(pose, *measured_hands)
     planned_grasp = _relative_to_hands(plan, *planned_hands)
     dp = np.linalg.norm(measured_grasp[0] - planned_grasp[0], axis=1)

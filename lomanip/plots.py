@@ -10,8 +10,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from lomanip.config.scenario import load_scenario  # noqa: E402
 from lomanip.config.schema import ConfigError  # noqa: E402
-from lomanip.layouts import FEET  # noqa: E402
+from lomanip.layouts import FEET, HANDS  # noqa: E402
 from lomanip.logs import Log  # noqa: E402
 from lomanip.outputs import replace_file  # noqa: E402
 
@@ -28,11 +29,12 @@ def support_bounds(log: Log, prefix: str = "ref") -> tuple[np.ndarray, np.ndarra
     """Per-tick axis-aligned bounds (N, 2 axes, 2 = min/max) of the CoP regions of the feet in contact."""
     sole = log.meta.get("sole", {"half_length": 0.10, "half_width": 0.04})
     hl, hw = sole["half_length"], sole["half_width"]
-    contact = log[f"{prefix}.contact_phase"] > 0.5
+    contact = log.block(prefix).contact_phase > 0.5
+    feet = log.foot_poses(prefix)
     lo = np.full((log.time.size, 2), np.inf)
     hi = np.full((log.time.size, 2), -np.inf)
-    for i, foot in enumerate(FEET):
-        pose = log[f"{prefix}.{foot}_foot_pose"]
+    for i in range(len(FEET)):
+        pose = feet[:, i]
         c, s = np.cos(pose[:, 5]), np.sin(pose[:, 5])
         ext = np.stack([np.abs(c) * hl + np.abs(s) * hw, np.abs(s) * hl + np.abs(c) * hw], axis=1)
         m = contact[:, i][:, None]
@@ -44,22 +46,23 @@ def support_bounds(log: Log, prefix: str = "ref") -> tuple[np.ndarray, np.ndarra
 def plot_plan(log: Log, path: str | Path, title: str = "") -> Path:
     """Reference ZMP, ext-ZMP reference, the PG's CoM and ZMP (x, y against time) with the support region, and the
     planned hand forces."""
-    t = log.time
+    t, ref, pg = log.time, log.ref, log.pg
     lo, hi = support_bounds(log)
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
     for ax_i, axis in enumerate("xy"):
         ax = axes[ax_i]
         _support(ax, t, lo, hi, ax_i)
-        ax.plot(t, log["ref.zmp_ref"][:, ax_i], "k--", lw=1.0, label="reference ZMP")
-        ax.plot(t, log["ref.ext_zmp_ref"][:, ax_i], color="tab:orange", lw=1.0, label="reference ext-ZMP")
-        ax.plot(t, log["pg.zmp"][:, ax_i], color="tab:blue", lw=1.0, label="PG ZMP $z^d$")
-        ax.plot(t, log["pg.com"][:, ax_i], color="tab:red", lw=1.5, label="PG CoM $c^d$")
+        ax.plot(t, ref.zmp_ref[:, ax_i], "k--", lw=1.0, label="reference ZMP")
+        ax.plot(t, ref.ext_zmp_ref[:, ax_i], color="tab:orange", lw=1.0, label="reference ext-ZMP")
+        ax.plot(t, pg.zmp[:, ax_i], color="tab:blue", lw=1.0, label="PG ZMP $z^d$")
+        ax.plot(t, pg.com[:, ax_i], color="tab:red", lw=1.5, label="PG CoM $c^d$")
         ax.set_ylabel(f"{axis} [m]")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="lower left", fontsize=8, ncol=5, framealpha=0.9)
     ax = axes[2]
-    for hand, ls in (("left", "-"), ("right", "--")):
-        f = log[f"ref.{hand}_hand_wrench"][:, 3:]
+    _, planned = log.planned_hand_wrenches()
+    for h, (hand, ls) in enumerate(zip(HANDS, ("-", "--"))):
+        f = planned[:, h]
         for j, (axis, col) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
             ax.plot(t, f[:, j], ls, color=col, lw=1.0, label=f"{hand} f_{axis}")
     ax.set_ylabel("planned hand force [N]")
@@ -76,8 +79,6 @@ def plot_plan(log: Log, path: str | Path, title: str = "") -> Path:
 
 
 def _config_of(log: Log):
-    from lomanip.config import load_scenario
-
     config = log.meta.get("config")
     if config is not None and not isinstance(config, str):
         raise ConfigError("the log's meta.config is not YAML text")
@@ -90,9 +91,10 @@ def _support(ax, t, lo, hi, axis):
 
 def _gamma_split_panel(ax, t, log: Log, ylabel: str, ncol: int = 1) -> None:
     """gamma_bar^a in x and its split (17) into the CoM strategy's low and the ZMP strategy's high part."""
-    ax.plot(t, log["st.gamma_error"][:, 0], "k", lw=1.0, label=r"$\bar\gamma^a_x$")
-    ax.plot(t, log["st.gamma_error_low"][:, 0], color="tab:red", label=r"$\bar\gamma^a_{L,x}$ (CoM strategy)")
-    ax.plot(t, log["st.gamma_error_high"][:, 0], color="tab:blue", label=r"$\bar\gamma^a_{H,x}$ (ZMP strategy)")
+    st = log.st
+    ax.plot(t, st.gamma_error[:, 0], "k", lw=1.0, label=r"$\bar\gamma^a_x$")
+    ax.plot(t, st.gamma_error_low[:, 0], color="tab:red", label=r"$\bar\gamma^a_{L,x}$ (CoM strategy)")
+    ax.plot(t, st.gamma_error_high[:, 0], color="tab:blue", label=r"$\bar\gamma^a_{H,x}$ (ZMP strategy)")
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7, ncol=ncol)
     ax.grid(alpha=0.3)
@@ -110,31 +112,32 @@ def _save(fig, path) -> Path:
 def plot_overview(log: Log, path, title: str = "") -> Path:
     """The panels of the paper's Figs. 7 and 9: hand forces (planned and measured); CoM, ZMP and ext-ZMP in x and y
     against time with the support region; the DCM error."""
-    t = log.time
+    t, ref, est, pg = log.time, log.ref, log.est, log.pg
     lo, hi = support_bounds(log)
     fig, axes = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
     ax = axes[0]
-    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
-    for h, hand in enumerate(("left", "right")):
+    _, _, measured = log.hand_wrenches()
+    _, planned = log.planned_hand_wrenches()
+    for h, hand in enumerate(HANDS):
         ls = "-" if h == 0 else "--"
         for j, (axis, col) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
-            ax.plot(t, log[f"ref.{hand}_hand_wrench"][:, 3 + j], ls, color=col, lw=0.8, alpha=0.5)
-            ax.plot(t, hands[:, h, 6 + j], ls, color=col, lw=1.2, label=f"{hand} f_{axis}")
+            ax.plot(t, planned[:, h, j], ls, color=col, lw=0.8, alpha=0.5)
+            ax.plot(t, measured[:, h, j], ls, color=col, lw=1.2, label=f"{hand} f_{axis}")
     ax.set_ylabel("hand force [N]\n(thin: planned)")
     ax.legend(loc="upper right", fontsize=7, ncol=3)
     for i, axis in enumerate("xy"):
         ax = axes[1 + i]
         _support(ax, t, lo, hi, i)
-        ax.plot(t, log["ref.zmp_ref"][:, i], "k--", lw=0.8, label="reference ZMP")
-        ax.plot(t, log["ref.ext_zmp_ref"][:, i], color="tab:orange", lw=0.9, label="reference ext-ZMP")
-        ax.plot(t, log["est.zmp"][:, i], color="tab:blue", lw=0.6, label="measured ZMP")
-        ax.plot(t, log["pg.com"][:, i], color="tab:pink", lw=1.0, label="planned CoM")
-        ax.plot(t, log["est.com"][:, i], color="tab:red", lw=1.2, label="measured CoM")
+        ax.plot(t, ref.zmp_ref[:, i], "k--", lw=0.8, label="reference ZMP")
+        ax.plot(t, ref.ext_zmp_ref[:, i], color="tab:orange", lw=0.9, label="reference ext-ZMP")
+        ax.plot(t, est.zmp[:, i], color="tab:blue", lw=0.6, label="measured ZMP")
+        ax.plot(t, pg.com[:, i], color="tab:pink", lw=1.0, label="planned CoM")
+        ax.plot(t, est.com[:, i], color="tab:red", lw=1.2, label="measured CoM")
         ax.set_ylabel(f"{axis} [m]")
         ax.grid(alpha=0.3)
     axes[1].legend(loc="lower left", fontsize=7, ncol=3, framealpha=0.9)
     ax = axes[3]
-    err = log["est.dcm"] - log["pg.dcm"]
+    err = est.dcm - pg.dcm
     ax.plot(t, err[:, 0], label="DCM error x")
     ax.plot(t, err[:, 1], label="DCM error y")
     ax.set_ylabel("DCM error [m]")
@@ -148,20 +151,21 @@ def plot_overview(log: Log, path, title: str = "") -> Path:
 def plot_gamma_split(log: Log, path, title: str = "") -> Path:
     """The panels of the paper's Fig. 10: hand force disturbance, gamma_bar with its low (CoM strategy) and high (ZMP
     strategy) parts, and the CoM / ZMP responses in x."""
-    t = log.time
+    t, est, pg = log.time, log.est, log.pg
     fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
-    hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
+    _, _, measured = log.hand_wrenches()
+    _, planned = log.planned_hand_wrenches()
     ax = axes[0]
-    ax.plot(t, hands[:, :, 6].sum(axis=1), label="measured sum f_x")
-    ax.plot(t, log["ref.left_hand_wrench"][:, 3] + log["ref.right_hand_wrench"][:, 3], "k--", label="planned sum f_x")
+    ax.plot(t, measured[:, :, 0].sum(axis=1), label="measured sum f_x")
+    ax.plot(t, planned[:, :, 0].sum(axis=1), "k--", label="planned sum f_x")
     ax.set_ylabel("hand force [N]")
     ax.legend(fontsize=7)
     _gamma_split_panel(axes[1], t, log, "x [m]")
     ax = axes[2]
-    ax.plot(t, log["pg.com"][:, 0], color="tab:pink", label="planned CoM")
-    ax.plot(t, log["est.com"][:, 0], color="tab:red", label="measured CoM")
-    ax.plot(t, log["pg.zmp"][:, 0], "k--", lw=0.8, label="planned ZMP")
-    ax.plot(t, log["est.zmp"][:, 0], color="tab:blue", lw=0.6, label="measured ZMP")
+    ax.plot(t, pg.com[:, 0], color="tab:pink", label="planned CoM")
+    ax.plot(t, est.com[:, 0], color="tab:red", label="measured CoM")
+    ax.plot(t, pg.zmp[:, 0], "k--", lw=0.8, label="planned ZMP")
+    ax.plot(t, est.zmp[:, 0], color="tab:blue", lw=0.6, label="measured ZMP")
     ax.set_ylabel("x [m]")
     ax.set_xlabel("time [s]")
     ax.legend(fontsize=7, ncol=2)
@@ -174,10 +178,10 @@ def plot_object(log: Log, path, title: str = "", cfg=None) -> Path:
     """The manipulation panels (the paper's Figs. 11-13): the object's position and yaw against its plan (with the
     floor regions it is on), each hand's force on the robot in the object's frame (planned vs measured), gamma_bar
     and its split, and the CoM / ZMP / DCM errors against the PG."""
-    t = log.time
+    t, est, pg = log.time, log.est, log.pg
     fig, axes = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
     ax = axes[0]
-    pose, plan = log["object.pose"], log["ref.object_pose"]
+    pose, plan = log.object.pose, log.ref.object_pose
     ax.plot(t, plan[:, 0], "k--", lw=0.8, label="planned x")
     ax.plot(t, plan[:, 1], "k:", lw=0.8, label="planned y")
     lo, hi = min(pose[:, :2].min(), plan[:, :2].min()) - 0.3, max(pose[:, :2].max(), plan[:, :2].max()) + 0.3
@@ -202,9 +206,10 @@ def plot_object(log: Log, path, title: str = "", cfg=None) -> Path:
     ax = axes[1]
     # each hand's force on the robot in the object's planned frame: along its heading, across it, and vertical
     c, s = np.cos(plan[:, 5]), np.sin(plan[:, 5])
-    measured = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
-    for h, (hand, ls) in enumerate((("left", "-"), ("right", "--"))):
-        planned = log[f"ref.{hand}_hand_wrench"][:, 3:6]
+    _, _, measured = log.hand_wrenches()
+    _, planned_forces = log.planned_hand_wrenches()
+    for h, (hand, ls) in enumerate(zip(HANDS, ("-", "--"))):
+        planned = planned_forces[:, h]
         for name, col, f in (("along", "tab:red", lambda w: c * w[:, 0] + s * w[:, 1]),
                              ("across", "tab:green", lambda w: -s * w[:, 0] + c * w[:, 1]),
                              ("vertical", "tab:blue", lambda w: w[:, 2])):
@@ -215,9 +220,9 @@ def plot_object(log: Log, path, title: str = "", cfg=None) -> Path:
     ax.grid(alpha=0.3)
     _gamma_split_panel(axes[2], t, log, "gamma error [m]", ncol=3)
     ax = axes[3]
-    ax.plot(t, log["est.com"][:, 0] - log["pg.com"][:, 0], color="tab:red", label="CoM error x")
-    ax.plot(t, log["est.zmp"][:, 0] - log["pg.zmp"][:, 0], color="tab:blue", lw=0.5, alpha=0.7, label="ZMP error x")
-    ax.plot(t, log["est.dcm"][:, 0] - log["pg.dcm"][:, 0], color="k", lw=1.0, label="DCM error x")
+    ax.plot(t, est.com[:, 0] - pg.com[:, 0], color="tab:red", label="CoM error x")
+    ax.plot(t, est.zmp[:, 0] - pg.zmp[:, 0], color="tab:blue", lw=0.5, alpha=0.7, label="ZMP error x")
+    ax.plot(t, est.dcm[:, 0] - pg.dcm[:, 0], color="k", lw=1.0, label="DCM error x")
     ax.set_ylabel("measured - PG [m]")
     ax.set_xlabel("time [s]")
     ax.legend(fontsize=7, ncol=3)
@@ -232,13 +237,13 @@ def plot_compare(logs: list[Log], labels: list[str], path, title: str = "") -> P
     lo, hi = support_bounds(logs[0])
     for i, axis in enumerate("xy"):
         _support(axes[i], logs[0].time, lo, hi, i)
-        axes[i].plot(logs[0].time, logs[0]["ref.zmp_ref"][:, i], "k--", lw=0.8, label="reference ZMP")
+        axes[i].plot(logs[0].time, logs[0].ref.zmp_ref[:, i], "k--", lw=0.8, label="reference ZMP")
     colors = [plt.cm.tab10(i % 10) for i in range(len(logs))]
     for log, label, col in zip(logs, labels, colors):
         for i in range(2):
-            axes[i].plot(log.time, log["est.zmp"][:, i], color=col, lw=0.5, alpha=0.8)
-            axes[i].plot(log.time, log["est.com"][:, i], color=col, lw=1.4, label=f"{label}: CoM (thick), ZMP")
-        err = np.linalg.norm(log["est.dcm"] - log["pg.dcm"], axis=1)
+            axes[i].plot(log.time, log.est.zmp[:, i], color=col, lw=0.5, alpha=0.8)
+            axes[i].plot(log.time, log.est.com[:, i], color=col, lw=1.4, label=f"{label}: CoM (thick), ZMP")
+        err = np.linalg.norm(log.est.dcm - log.pg.dcm, axis=1)
         axes[2].plot(log.time, err, color=col, label=label)
     for i, axis in enumerate("xy"):
         axes[i].set_ylabel(f"{axis} [m]")

@@ -19,11 +19,17 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
+from lomanip.config.loading import load_model
 from lomanip.config.objects import ObjectConfig, ObjectParamsConfig
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError, section_data
 from lomanip.layouts import HANDS
+from lomanip.objects.floor import regions_of
+from lomanip.objects.planning import WaypointTrajectory, follow_footsteps, follow_midpoint, planar_to_pose, yaw_of_deg
 
 
 @dataclass(frozen=True)
@@ -76,8 +82,6 @@ class ManipulatedObject:
         self.cfg: ObjectConfig = scenario.object
         self.model = None
         if self.model_schema is not None:
-            from lomanip.config.loading import load_model
-
             self.model = load_model(self.model_schema, self.cfg.model or self.default_model)
         elif self.cfg.model:
             raise ConfigError(f"object.model: a {self.kind} object has no model file, got {self.cfg.model!r}")
@@ -91,9 +95,6 @@ class ManipulatedObject:
             if given:
                 raise ConfigError(f"object.params: a {self.kind} object takes no params, got {sorted(given)}")
             return None
-        from pydrake.common.yaml import yaml_load_typed
-        import yaml
-
         section_data(self.params_schema, given, "object.params")  # names and types, by path
         return yaml_load_typed(schema=self.params_schema, data=yaml.safe_dump(given)).validate("object.params")
 
@@ -140,14 +141,10 @@ class ManipulatedObject:
     def floor_regions(self) -> list:
         """The floor regions with the effective friction this object feels (``object.actual.friction``, when set,
         on every one)."""
-        from lomanip.objects.floor import regions_of
-
         return regions_of(self.scenario.floor, self.actual.friction, self.cfg.actual.friction)
 
     def spatial_inertia(self, params: ObjectParams):
         """The SpatialInertia of ``params`` about the body origin: the given inertia about the CoM, or a solid box."""
-        from pydrake.multibody.tree import RotationalInertia, SpatialInertia
-
         if params.inertia is None:
             x, y, z = params.size
             m = params.mass
@@ -173,21 +170,15 @@ class FollowedObject(ManipulatedObject):
 
     def __init__(self, scenario: ScenarioConfig):
         super().__init__(scenario)
-        from lomanip.objects.planning import WaypointTrajectory, yaw_of_deg
-
         if len(self.cfg.waypoints) < 2:
             raise ConfigError(f"object.waypoints: a {self.kind} needs at least 2 waypoints [t, x, y, yaw_deg], got "
                               f"{self.cfg.waypoints}")
         self.trajectory = WaypointTrajectory(yaw_of_deg(self.cfg.waypoints))
 
     def start_midpoint(self) -> np.ndarray:
-        from lomanip.objects.planning import follow_midpoint
-
         return follow_midpoint(self.trajectory.pose(self.trajectory.start)[0], self.cfg.follow_distance)
 
     def footsteps(self, limits):
-        from lomanip.objects.planning import follow_footsteps
-
         fs = self.scenario.plan.footsteps
         return follow_footsteps(self.trajectory, self.cfg.follow_distance, fs.start_time, fs.step_duration,
                                 fs.double_support_ratio, fs.swing_height, limits, fs.zmp_inward_offset)
@@ -198,6 +189,4 @@ class FollowedObject(ManipulatedObject):
         return f"object.waypoints[{max(k, 1)}]: the {self.kind} moves too fast for the feet to follow"
 
     def planned_pose(self, times, walking_frame):
-        from lomanip.objects.planning import planar_to_pose
-
         return planar_to_pose(self.trajectory.pose(times), self.height)

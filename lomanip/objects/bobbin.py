@@ -21,13 +21,18 @@ The planned hand wrenches come from the planned motion and the *expected* model:
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.geometry import Cylinder
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.tree import RevoluteJoint, RotationalInertia, SpatialInertia
 
 from lomanip.config.schema import Section, num, rows
 from lomanip.dynamics import GRAVITY
-from lomanip.objects.registry import register
 from lomanip.layouts import HANDS
+from lomanip.metrics import zmp_in_support_ratio
 from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles
 from lomanip.objects.floor import ContactSpec, contact_properties
+from lomanip.objects.registry import register
+from lomanip.spatial import rotation_rpy
 
 SLIP_REGULARIZATION = 1e-3  # m/s: Coulomb friction's sign smoothed below this slip speed in the plan
 
@@ -144,10 +149,6 @@ class Bobbin(FollowedObject):
 
     def add_to_plant(self, plant) -> PlantHandles:
         """The yoke (the floating body the hands hold and whose pose is logged) and the bobbin on its axle."""
-        from pydrake.geometry import Cylinder
-        from pydrake.math import RigidTransform, RotationMatrix
-        from pydrake.multibody.tree import RevoluteJoint, RotationalInertia, SpatialInertia
-
         m = self.model
         instance = plant.AddModelInstance(self.kind)
         yoke = plant.AddRigidBody(f"{self.kind}_yoke", instance, SpatialInertia.MakeFromCentralInertia(
@@ -171,12 +172,10 @@ class Bobbin(FollowedObject):
         travel minus the rolled arc, at the rolling radius the logged axle height gives); over the planned turn
         (|yaw rate| above 1 deg/s) ``turn_lateral_force_ratio`` (the mean measured sideways hand force, across the
         planned heading, over the mean planned one) and ``turn_zmp_in_support_ratio``."""
-        from lomanip.spatial import rotation_rpy
-
         t = log.time
-        pose, vel = log["object.pose"], log["object.velocity"]
-        plan = log["ref.object_pose"]
-        spin = log["object.joint_velocities"][:, 0]
+        pose, vel = log.object.pose, log.object.velocity
+        plan = log.ref.object_pose
+        spin = log.object.joint_velocities[:, 0]
         yoke_rate = np.array([rotation_rpy(r).T @ w for r, w in zip(pose[:, 3:6], vel[:, 3:6])])[:, 1]
         heading = np.stack([np.cos(plan[:, 5]), np.sin(plan[:, 5])], axis=1)
         forward = np.sum(vel[:, :2] * heading, axis=1)
@@ -189,15 +188,13 @@ class Bobbin(FollowedObject):
         turn = np.abs(rate_plan) > np.radians(1.0)
         if turn.any():
             across = np.stack([-heading[:, 1], heading[:, 0]], axis=1)
-            hands = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:8].sum(axis=1)
-            planned = log["ref.left_hand_wrench"][:, 3:5] + log["ref.right_hand_wrench"][:, 3:5]
+            hands = log.hand_wrenches()[2][:, :, :2].sum(axis=1)
+            planned = log.planned_hand_wrenches()[1][:, :, :2].sum(axis=1)
             measured_l = np.sum(hands * across, axis=1)[turn]
             planned_l = np.sum(planned * across, axis=1)[turn]
             out["turn_lateral_force_ratio"] = float(np.mean(measured_l) / np.mean(planned_l))
             out["turn_lateral_force_planned_n"] = float(np.mean(planned_l) / 2)  # per hand
             out["turn_lateral_force_measured_n"] = float(np.mean(measured_l) / 2)
             if inputs is not None:
-                from lomanip.metrics import zmp_in_support_ratio
-
                 out["turn_zmp_in_support_ratio"] = zmp_in_support_ratio(log, inputs["sole_points"], turn)
         return out

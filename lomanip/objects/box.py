@@ -13,10 +13,11 @@ import numpy as np
 
 from lomanip.config.schema import Section, num, rows, vector
 from lomanip.dynamics import GRAVITY
-from lomanip.objects.registry import register
 from lomanip.layouts import HANDS
 from lomanip.objects.base import ManipulatedObject, ObjectParams, PlantHandles
 from lomanip.objects.planning import compose_poses, planar_to_pose, pose_derivatives
+from lomanip.objects.registry import register
+from lomanip.spatial import rotation_rpy
 
 
 @dataclass
@@ -45,8 +46,6 @@ class Box(ManipulatedObject):
         offset = np.asarray(self.cfg.offset, float)
         R = None
         if np.any(offset[3:] != 0.0):
-            from lomanip.spatial import rotation_rpy
-
             R = rotation_rpy(np.radians(offset[3:]))
         return compose_poses(planar_to_pose(walking_frame), offset[:3], R)
 

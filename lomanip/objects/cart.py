@@ -10,13 +10,15 @@ in when the cart starts and out when it stops. The pads slide on the floor regio
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.geometry import Sphere
+from pydrake.math import RigidTransform
 
 from lomanip.config.schema import Section, num, rows, vector
 from lomanip.dynamics import GRAVITY
 from lomanip.objects.registry import register
 from lomanip.layouts import HANDS
 from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles
-from lomanip.objects.floor import ContactSpec, friction_over_time, region_index
+from lomanip.objects.floor import ContactSpec, contact_properties, friction_over_time, region_index
 from lomanip.objects.planning import ramp_window
 
 
@@ -74,11 +76,6 @@ class Cart(FollowedObject):
         return ContactSpec(m.pad_friction, m.pad_stiffness, m.pad_relaxation_time)
 
     def add_to_plant(self, plant) -> PlantHandles:
-        from pydrake.geometry import Sphere
-        from pydrake.math import RigidTransform
-
-        from lomanip.objects.floor import contact_properties
-
         instance = plant.AddModelInstance(self.kind)
         body = plant.AddRigidBody(self.kind, instance, self.spatial_inertia(self.actual))
         contact = self.floor_contact()
@@ -97,9 +94,9 @@ class Cart(FollowedObject):
         check)."""
         floor = self.scenario.floor
         regions = self.floor_regions()
-        pose, t = log["object.pose"], log.time
-        hands = log["est.hand_wrenches"].reshape(-1, 2, 9)[:, :, 6:9]
-        vel = log["object.velocity"][:, :2]
+        pose, t = log.object.pose, log.time
+        _, _, hands = log.hand_wrenches()
+        vel = log.object.velocity[:, :2]
         speed = np.linalg.norm(vel, axis=1)
         acc = np.gradient(vel, t, axis=0) if t.size > 1 else np.zeros_like(vel)
         direction = vel / np.maximum(speed, 1e-9)[:, None]

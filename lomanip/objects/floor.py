@@ -9,9 +9,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.geometry import AddContactMaterial, Box, ProximityProperties, RoleAssign
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import CoulombFriction
 
 from lomanip.config.objects import DEFAULT_REGION, FloorConfig, FloorRegionConfig
 from lomanip.config.schema import ConfigError
+from lomanip.spatial import rotation_rpy
 
 DEFAULT_REGION_SIZE = 200.0  # m: the one region of a floor with no regions given
 
@@ -66,9 +70,6 @@ def check_regions(regions: list[FloorRegionConfig], floor: FloorConfig, contact:
 
 def contact_properties(contact: ContactSpec, friction: float):
     """Proximity properties of an object's contact or of a floor region with coefficient ``friction``."""
-    from pydrake.geometry import AddContactMaterial, ProximityProperties
-    from pydrake.multibody.plant import CoulombFriction
-
     props = ProximityProperties()
     AddContactMaterial(dissipation=None, point_stiffness=contact.stiffness,
                        friction=CoulombFriction(friction, friction), properties=props)
@@ -78,9 +79,6 @@ def contact_properties(contact: ContactSpec, friction: float):
 
 def add_regions(plant, regions: list[FloorRegionConfig], contact: ContactSpec) -> dict:
     """The regions as world geometry (before Finalize); returns region name -> GeometryId."""
-    from pydrake.geometry import Box
-    from pydrake.math import RigidTransform
-
     ids = {}
     for region in regions:
         props = contact_properties(contact, region_friction(region.friction, contact.friction))
@@ -93,8 +91,6 @@ def add_regions(plant, regions: list[FloorRegionConfig], contact: ContactSpec) -
 
 def set_region_friction(scene_graph, sg_context, source_id, geometry_id, effective: float, contact: ContactSpec):
     """Change a region's effective friction in a running simulation (SceneGraph context role update)."""
-    from pydrake.geometry import RoleAssign
-
     scene_graph.AssignRole(sg_context, source_id, geometry_id,
                            contact_properties(contact, region_friction(effective, contact.friction)),
                            RoleAssign.kReplace)
@@ -129,8 +125,6 @@ TERRAIN_THICKNESS = 0.2  # m: the slab a terrain piece is made of (its low end s
 def terrain_pose(piece) -> tuple[np.ndarray, np.ndarray]:
     """The rotation (3x3) and centre (3) of a terrain piece's slab: its top through ``height`` above ``center``,
     rising by ``slope_deg`` along ``direction_deg``."""
-    from lomanip.spatial import rotation_rpy
-
     yaw, slope = np.radians(piece.direction_deg), np.radians(piece.slope_deg)
     R = rotation_rpy((0.0, 0.0, yaw)) @ rotation_rpy((0.0, -slope, 0.0))  # +x of the slab rises by slope
     top = np.array([piece.center[0], piece.center[1], piece.height])
@@ -152,9 +146,6 @@ def terrain_height(pieces, xy) -> float:
 
 def add_terrain_piece(plant, piece, name: str, props):
     """One slab of a terrain piece with ``props`` (before Finalize); returns its GeometryId."""
-    from pydrake.geometry import Box
-    from pydrake.math import RigidTransform, RotationMatrix
-
     R, centre = terrain_pose(piece)
     return plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(RotationMatrix(R), centre),
                                            Box(piece.size[0], piece.size[1], TERRAIN_THICKNESS), name, props)

@@ -13,6 +13,9 @@ import dataclasses
 import re
 import typing
 
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
 from lomanip.config.scenario import ScenarioConfig, validate
 from lomanip.config.schema import ConfigError, unwrap_optional, type_name, typed_value
 
@@ -25,9 +28,6 @@ def _field_names(obj) -> list[str]:
 
 def _build(value, t):
     """Checked data as the objects of the schema type ``t`` (sections made by the typed YAML loader)."""
-    import yaml
-    from pydrake.common.yaml import yaml_load_typed
-
     t, _ = unwrap_optional(t)
     if dataclasses.is_dataclass(t) and isinstance(value, dict):
         return yaml_load_typed(schema=t, data=yaml.safe_dump(value))
@@ -79,8 +79,6 @@ def _locate(cfg: ScenarioConfig, key: str):
 
 
 def _parse_value(key: str, text: str, t):
-    import yaml
-
     base, _ = unwrap_optional(t)
     if base is str:
         return text  # verbatim: a string field takes the text as it is

@@ -10,7 +10,9 @@
 - ``models``: the robot section and the schemas of the files in models/.
 
 Angles in YAML are in degrees (fields ending in ``_deg``); everything else is SI. Nothing here imports the domain
-modules; each of those imports its own section.
+modules; each of those imports its own section. Of Drake, ``loading`` and ``scenario`` import its typed YAML
+(``pydrake.common.yaml``: files are loaded into and dumped from the dataclasses with it), so importing this package
+imports that much; ``schema`` and the section modules import neither Drake nor PyYAML.
 """
 
 from lomanip.config.controller import (ControllerConfig, FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig,

@@ -4,6 +4,9 @@ by YAML path, then ``pydrake.common.yaml.yaml_load_typed`` and ``Section.validat
 
 from pathlib import Path
 
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
 from lomanip.config.paths import MODELS_DIR
 from lomanip.config.schema import ConfigError, section_data
 
@@ -13,9 +16,6 @@ LOAD_ERRORS = (RuntimeError, ValueError, TypeError, KeyError, AttributeError, In
 def load_typed(schema, path: str | Path | None = None, data: str | None = None, name: str | None = None):
     """``yaml_load_typed`` of a file (or a YAML string) into ``schema``, validated; every failure is a ConfigError
     that names the file (as ``name``, default its path)."""
-    import yaml
-    from pydrake.common.yaml import yaml_load_typed
-
     where = f"{name or path}: " if (name or path) is not None else ""
     if path is not None:
         p = Path(path)

@@ -4,6 +4,9 @@
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
+from pydrake.common.yaml import yaml_dump_typed
+
 from lomanip.config.controller import (ControllerConfig, FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig,
                                       StConfig, WrenchQpConfig)
 from lomanip.config.models import RobotConfig
@@ -94,8 +97,6 @@ def load_scenario(path: str | Path | None = None, data: str | None = None) -> Sc
     raw = _raw_mapping(path, data)
     if raw is None or "base" not in raw:
         return load_typed(ScenarioConfig, path, data)
-    import yaml
-
     merged = _with_bases(raw, str(path) if path is not None else "the scenario", [])
     return load_typed(ScenarioConfig, data=yaml.safe_dump(merged, sort_keys=False),
                       name=str(path) if path is not None else None)
@@ -103,8 +104,6 @@ def load_scenario(path: str | Path | None = None, data: str | None = None) -> Sc
 
 def _raw_mapping(path, data):
     """The file's top-level mapping, or None when it is not one (load_typed then reports what is wrong)."""
-    import yaml
-
     try:
         text = Path(path).read_text(encoding="utf-8") if path is not None else data
         out = yaml.safe_load(text)
@@ -131,8 +130,6 @@ def _with_bases(raw: dict, where: str, chain: list) -> dict:
         parent = {}
     if "base" in parent:
         parent = _with_bases(parent, str(base_path), chain + [base_path.resolve()])
-    import yaml
-
     try:  # a base must be a valid scenario by itself: its errors name its own file
         load_typed(ScenarioConfig, data=yaml.safe_dump(parent, sort_keys=False), name=str(base_path))
     except ConfigError as e:
@@ -167,6 +164,4 @@ def scenario_names() -> list[str]:
 
 
 def dump_scenario(cfg: ScenarioConfig) -> str:
-    from pydrake.common.yaml import yaml_dump_typed
-
     return yaml_dump_typed(cfg)

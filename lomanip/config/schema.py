@@ -18,6 +18,7 @@ naming the field's YAML path and its allowed range. Nothing here imports Drake o
 import dataclasses
 import math
 import re
+import typing
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
@@ -150,8 +151,6 @@ def mapping(item, max_items: int = 1000):
 
 # ---------------------------------------------------------------------------------------------------- YAML data
 def unwrap_optional(t):
-    import typing
-
     if typing.get_origin(t) is typing.Union:
         args = [a for a in typing.get_args(t) if a is not type(None)]
         if len(args) == 1:
@@ -161,8 +160,6 @@ def unwrap_optional(t):
 
 def type_name(t) -> str:
     """'a number', 'a list of numbers', 'a section', ... for a schema type."""
-    import typing
-
     t, optional = unwrap_optional(t)
     origin = typing.get_origin(t)
     if dataclasses.is_dataclass(t):
@@ -179,8 +176,6 @@ def type_name(t) -> str:
 def typed_value(value, t, path: str):
     """Parsed YAML ``value`` as the schema type ``t`` (sections stay mappings, their keys checked); ConfigError naming
     ``path`` if it is not one. Numbers given as strings (YAML 1.1 reads 1e-8 so) are converted."""
-    import typing
-
     t, optional = unwrap_optional(t)
     origin = typing.get_origin(t)
     if value is None:
@@ -221,8 +216,6 @@ def typed_value(value, t, path: str):
 
 def section_data(cls, data: dict, path: str = "") -> dict:
     """A mapping for the section ``cls``: unknown keys and ill-typed values are ConfigErrors naming their path."""
-    import typing
-
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls)]
     out = {}
@@ -322,8 +315,6 @@ class Section:
 def undeclared_numeric_fields(cls, seen=None) -> list[str]:
     """Numeric fields (float, int, list of floats) of ``cls`` and its sub-sections declared without a range: the
     schema's own consistency check (every number has a finite range)."""
-    import typing
-
     seen = set() if seen is None else seen
     if cls in seen:
         return []

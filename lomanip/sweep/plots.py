@@ -11,18 +11,21 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
+import matplotlib
 
-from lomanip.config.schema import ConfigError
-from lomanip.sweep.table import RUN_COLUMNS, read_table
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from lomanip.config.schema import ConfigError  # noqa: E402
+from lomanip.sweep.runs import load_spec  # noqa: E402
+from lomanip.sweep.table import RUN_COLUMNS, read_table  # noqa: E402
 
 FIGURE = "sweep.png"
 SUMMARY = "summary.txt"
 
 
 def _spec(out: Path):
-    from lomanip.sweep.runs import load_spec
-
     path = out / "spec.yaml"
     return load_spec(path) if path.is_file() else None
 
@@ -116,11 +119,6 @@ def _grid(sub, x: str, y: str, values: str):
 def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path: str | Path | None = None) -> Path:
     """The study's figure (default ``<out>/sweep.png``) and ``<out>/summary.txt``; returns the figure's path.
     ``x``, ``y``, ``metric`` default to the spec's ``plot`` section (x: the first parameter, y: the second)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out = Path(out)
     frame = read_table(out)
     if frame.empty:

@@ -11,6 +11,8 @@ import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from lomanip.config.loading import load_typed
 from lomanip.config.scenario import dump_scenario, load_scenario, resolve_scenario_path, validate
 from lomanip.config.schema import ConfigError
@@ -55,8 +57,6 @@ def _points(spec: SweepSpec) -> list[dict]:
     params = spec.random.parameters
     if not params:
         return grid
-    import numpy as np
-
     rng = np.random.default_rng(spec.random.seed)
     draws = rng.uniform([p.low for p in params], [p.high for p in params], (spec.random.samples, len(params)))
     samples = [{p.name: float(v) for p, v in zip(params, row)} for row in draws]

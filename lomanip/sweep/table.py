@@ -16,6 +16,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from lomanip.config.schema import ConfigError
+
 RESULTS = "results.parquet"
 ROWS = "rows"
 HEAD = ["run", "variant"]
@@ -87,8 +89,6 @@ def write_table(out: Path, frame) -> Path:
 def read_table(out: str | Path):
     """``results.parquet`` of a study folder."""
     import pandas as pd
-
-    from lomanip.config.schema import ConfigError
 
     path = Path(out) / RESULTS
     if not path.is_file():

@@ -11,6 +11,9 @@ from __future__ import annotations
 import math
 import time
 
+from lomanip.config.scenario import load_scenario
+from lomanip.runner import run_scenario
+
 # the worker's own numerical libraries run one thread each: the scheduler gives one process per core
 SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -26,9 +29,6 @@ def _number(value) -> float:
 def run_task(config: str, seed: int, metrics: tuple[str, ...], keep_dir: str | None = None) -> dict:
     """The row of one run (see the module docstring). ``keep_dir``: where to write its log, config and metrics
     (``lomanip run``'s files), or None."""
-    from lomanip.config.scenario import load_scenario
-    from lomanip.runner import run_scenario
-
     t0 = time.perf_counter()
     row = {"fell": None, "fall_time": math.nan, "fall_reason": "", "error": ""}
     row.update({m: math.nan for m in metrics})

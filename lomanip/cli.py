@@ -8,13 +8,28 @@ file the message names); 130 interrupted (Ctrl-C: the log so far is written, met
 from __future__ import annotations
 
 import argparse
+import shutil
 import signal
+import subprocess
 import sys
+import tempfile
 import threading
 import time
+import traceback
 from pathlib import Path
 
+from lomanip.config.paths import DIAGRAMS_DIR
+from lomanip.config.scenario import dump_scenario, load_scenario
 from lomanip.config.schema import ConfigError
+from lomanip.diagram import build_closed_loop, simulate_planner
+from lomanip.logs import Log
+from lomanip.outputs import OutputDir, check_output_dir, check_output_file, replace_file
+from lomanip.plots import COMPARE_CHANNELS, plot_compare, plot_plan, plot_run
+from lomanip.progress import Progress
+from lomanip.resolve import load_resolved
+from lomanip.runner import run_scenario
+from lomanip.sweep.engine import run_sweep
+from lomanip.sweep.plots import plot_sweep, study_summary
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_FELL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -27,8 +42,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load(name: str, sets: list[str], duration: float | None):
-    from lomanip.resolve import load_resolved
-
     return load_resolved(name, sets, duration)
 
 
@@ -38,11 +51,6 @@ def _stem(scenario: str) -> str:
 
 def cmd_plan(args) -> int:
     """Plan the CoM of a scenario with the PG alone (no robot) and plot it."""
-    from lomanip.config.scenario import dump_scenario
-    from lomanip.diagram import simulate_planner
-    from lomanip.outputs import OutputDir, check_output_dir
-    from lomanip.plots import plot_plan
-
     cfg = _load(args.scenario, args.set, args.duration)
     out = check_output_dir(args.out or f"runs/{_stem(args.scenario)}_plan")
     t0 = time.perf_counter()
@@ -83,10 +91,6 @@ class _StopOnSigint:
 def cmd_run(args) -> int:
     """Simulate a scenario's closed loop and write log.npz, config.yaml, metrics.json and (unless --no-plot) the
     figures."""
-    from lomanip.outputs import check_output_dir
-    from lomanip.progress import Progress
-    from lomanip.runner import run_scenario
-
     cfg = _load(args.scenario, args.set, args.duration)
     name = _stem(args.scenario)
     out = check_output_dir(args.out or f"runs/{name}")
@@ -106,18 +110,12 @@ def cmd_run(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from lomanip.plots import plot_run
-
     for path in plot_run(args.dir):
         print(path)
     return EXIT_OK
 
 
 def cmd_compare(args) -> int:
-    from lomanip.logs import Log
-    from lomanip.outputs import check_output_file
-    from lomanip.plots import COMPARE_CHANNELS, plot_compare
-
     labels = args.labels.split(",") if args.labels is not None else [Path(d).name for d in args.dirs]
     if len(labels) != len(args.dirs):
         raise ConfigError(f"--labels: {len(labels)} labels for {len(args.dirs)} runs")
@@ -136,12 +134,6 @@ def cmd_compare(args) -> int:
 
 def cmd_diagram(args) -> int:
     """Write the scenario's closed-loop diagram as Graphviz source, and render it when `dot` is installed."""
-    import shutil
-    import subprocess
-
-    from lomanip.diagram import build_closed_loop
-    from lomanip.outputs import replace_file
-
     cfg = _load(args.scenario, [], None)
     out = Path(args.out or "runs/diagrams")
     if out.exists() and not out.is_dir():
@@ -166,6 +158,8 @@ def cmd_diagram(args) -> int:
 
 
 def _sweep_modules():
+    """ConfigError with the install hint unless the optional ``sweep`` extra is installed (imported here only: every
+    other command runs without it)."""
     try:
         import dask  # noqa: F401
         import distributed  # noqa: F401
@@ -178,8 +172,6 @@ def _sweep_modules():
 
 def resolve_sweep_spec(name_or_path: str) -> Path:
     """A study's spec: a YAML path, or a name in diagrams/sweeps/."""
-    from lomanip.config.paths import DIAGRAMS_DIR
-
     p = Path(name_or_path)
     if p.suffix in (".yaml", ".yml") and p.is_file():
         return p
@@ -193,8 +185,6 @@ def resolve_sweep_spec(name_or_path: str) -> Path:
 def cmd_sweep(args) -> int:
     """Run a study (grid or random samples over config fields, several variants) on Dask into a Parquet table."""
     _sweep_modules()
-    from lomanip.sweep.engine import run_sweep
-
     spec = resolve_sweep_spec(args.spec)
     out = Path(args.out or f"runs/sweeps/{spec.stem}")
     result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, keep_logs=args.keep_logs)
@@ -205,8 +195,6 @@ def cmd_sweep(args) -> int:
         return EXIT_INTERRUPTED
     print(f"{n} runs ({result.ran} run now, {result.skipped} already there) in {result.path}")
     if n:
-        from lomanip.sweep.plots import plot_sweep, study_summary
-
         print(plot_sweep(out))
         for line in study_summary(out):
             print(f"  {line}")
@@ -215,8 +203,6 @@ def cmd_sweep(args) -> int:
 
 def cmd_sweep_plot(args) -> int:
     _sweep_modules()
-    from lomanip.sweep.plots import plot_sweep, study_summary
-
     print(plot_sweep(args.dir, x=args.x or "", y=args.y or "", metric=args.metric or "", path=args.out))
     for line in study_summary(args.dir):
         print(f"  {line}")
@@ -224,9 +210,6 @@ def cmd_sweep_plot(args) -> int:
 
 
 def cmd_list(args) -> int:
-    from lomanip.config.paths import DIAGRAMS_DIR
-    from lomanip.config.scenario import load_scenario
-
     for path in sorted(DIAGRAMS_DIR.glob("*.yaml")):
         try:
             desc = load_scenario(path).description
@@ -307,9 +290,6 @@ def _one_line(text: str) -> str:
 
 def save_traceback() -> Path:
     """The current exception's traceback, in a file of its own under the temporary directory."""
-    import tempfile
-    import traceback
-
     fd, name = tempfile.mkstemp(prefix=f"lomanip-traceback-{time.strftime('%Y%m%d-%H%M%S')}-", suffix=".txt")
     with open(fd, "w") as f:
         f.write(f"lomanip {' '.join(sys.argv[1:])}\n\n{traceback.format_exc()}")

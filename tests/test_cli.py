@@ -2,6 +2,8 @@
 
 import numpy as np
 
+import lomanip.cli
+import lomanip.runner
 from lomanip.cli import main
 from lomanip.config import load_scenario
 from lomanip.logs import Log
@@ -24,8 +26,6 @@ def test_bad_set_fails_with_the_key(tmp_path, capsys):
 
 
 def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch):
-    import lomanip.diagram
-
     a, b = tmp_path / "a", tmp_path / "b"
     # the PG told nothing of the 30 N per hand ramp: all of it is force error (a planned load the hands follow is none)
     blind = ["--set", "pg.hand_wrenches=ignore"]
@@ -49,7 +49,8 @@ def test_run_then_plot_compare_and_diagram_from_saved_logs(tmp_path, monkeypatch
     def no_simulation(*args, **kwargs):
         raise AssertionError("plotting must not simulate")
 
-    monkeypatch.setattr(lomanip.diagram, "build_closed_loop", no_simulation)
+    for module in (lomanip.cli, lomanip.runner):  # where a simulation would be built
+        monkeypatch.setattr(module, "build_closed_loop", no_simulation)
     assert main(["plot", str(a)]) == 0
     for name in ("overview.png", "gamma_split.png"):
         assert (a / name).stat().st_size > 20_000

@@ -7,8 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+import lomanip.cli
 from lomanip.cli import main
 
 STAND = ["run", "stand", "--quiet", "--no-plot"]
@@ -164,8 +166,6 @@ def workdir(tmp_path_factory):
     good = (root / "runs" / "ok" / "log.npz").read_bytes()
     (root / "logs" / "truncated" / "log.npz").write_bytes(good[: len(good) // 2])
     (root / "logs" / "corrupt" / "log.npz").write_bytes(os.urandom(4096))
-    import numpy as np
-
     np.savez(root / "logs" / "foreign" / "log.npz", a=np.zeros(3))
     return root
 
@@ -206,12 +206,10 @@ def test_the_installed_command_answers_in_one_line(workdir, argv, names):
 
 
 def test_an_internal_error_says_it_is_a_bug_and_keeps_the_traceback(monkeypatch, capfd):
-    import lomanip.config.scenario
-
     def broken(*args, **kwargs):
         raise RuntimeError("something inside broke")
 
-    monkeypatch.setattr(lomanip.config.scenario, "load_scenario", broken)
+    monkeypatch.setattr(lomanip.cli, "load_scenario", broken)  # what `lomanip list` loads each scenario with
     assert main(["list"]) == 1
     err = capfd.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "internal error (a bug" in err[0] and "something inside broke" in err[0], err

@@ -16,6 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from lomanip.sweep.engine import run_sweep
+
 SPEC = """
 description: "bench: 4 gains x 2 variants, stepping in place"
 scenario: step_in_place
@@ -37,8 +39,6 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=1, help="sweeps per worker count (default 1)")
     parser.add_argument("--json", help="also write the results as JSON here")
     args = parser.parse_args()
-
-    from lomanip.sweep.engine import run_sweep
 
     walls: dict[int, list[float]] = {1: [], 2: []}
     tables = {}

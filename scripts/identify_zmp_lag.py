@@ -70,7 +70,7 @@ def identify(scenario: str = "stand", step: float = 0.02, sets=(), window: float
     log, info = loop.simulate()
     if info["fell"]:
         raise RuntimeError(f"the robot fell at {info['fall_time']:.2f} s during identification")
-    z_c, z_a = log["st.zmp_command"], log["est.zmp"]
+    z_c, z_a = log.st.zmp_command, log.est.zmp
     n = int(round(window / cfg.controller.period))
     jumps = [k for k in range(1, log.time.size) if np.abs(excitation.value(log.time[k]) - excitation.value(log.time[k - 1])).max() > 1e-9]
     segs = {axis: [] for axis in (0, 1)}

@@ -29,6 +29,11 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_load
+
+from lomanip.logs import Log
+from lomanip.metrics import force_error_response
+
 # group -> [(label, --set switches)]; a label's scenario is the part before the first '-'
 GROUPS = {
     "stand": [("stand", [])],
@@ -216,8 +221,6 @@ def load_results(out: Path, labels: list[str]) -> tuple[dict, dict, list[str]]:
 
 def load_config(path: Path) -> dict:
     try:
-        from pydrake.common.yaml import yaml_load
-
         return yaml_load(filename=str(path))
     except Exception:  # the config only feeds descriptions and a few scenario values into the prose
         return {}
@@ -226,9 +229,6 @@ def load_config(path: Path) -> dict:
 def straddle_response(out: Path, label: str) -> dict | None:
     """lomanip.metrics.force_error_response over STRADDLE, from the run's log (None when it cannot be computed)."""
     try:
-        from lomanip.logs import Log
-        from lomanip.metrics import force_error_response
-
         return force_error_response(Log.load(out / label), *STRADDLE)
     except Exception:
         return None

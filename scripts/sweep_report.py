@@ -13,15 +13,17 @@ import argparse
 import sys
 from pathlib import Path
 
+from lomanip.cli import resolve_sweep_spec
+from lomanip.sweep.engine import run_sweep
+from lomanip.sweep.plots import parameters_of, plot_sweep, study_summary
+from lomanip.sweep.runs import load_spec
+from lomanip.sweep.table import read_table
+
 REPO = Path(__file__).resolve().parent.parent
 STUDIES = ("cart_friction_mass", "test_case_3_disturbance", "push_recovery")
 
 
 def study_section(name: str, out: Path, figure: Path) -> list[str]:
-    from lomanip.sweep.plots import parameters_of, plot_sweep, study_summary
-    from lomanip.sweep.runs import load_spec
-    from lomanip.sweep.table import read_table
-
     spec = load_spec(out / "spec.yaml")
     frame = read_table(out)
     plot_sweep(out, path=figure)
@@ -50,9 +52,6 @@ def main() -> None:
     where.add_argument("--scheduler", help="a running Dask scheduler's address")
     parser.add_argument("--root", default=str(REPO / "runs" / "sweeps"), help="where the study folders live")
     args = parser.parse_args()
-
-    from lomanip.cli import resolve_sweep_spec
-    from lomanip.sweep.engine import run_sweep
 
     names = args.only.split(",") if args.only else list(STUDIES)
     sections = ["# Studies: where each variant stands", "",

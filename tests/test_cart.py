@@ -13,11 +13,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource
 from pydrake.common.value import Value
 
-from lomanip.config import FloorRegionConfig, load_scenario
+from lomanip.config import ConfigError, FloorConfig, FloorRegionConfig, load_scenario, resolve_scenario_path
+from lomanip.diagram import build_closed_loop, scenario_setup
 from lomanip.dynamics import GRAVITY
 from lomanip.footsteps import StepLimits, relative_pose
 from lomanip.objects import make_object
-from lomanip.objects.floor import add_regions, combined_friction, region_friction, set_region_friction
+from lomanip.objects.floor import (ContactSpec, add_regions, check_regions, combined_friction, region_friction,
+                                   set_region_friction)
 from lomanip.objects.planning import WaypointTrajectory, follow_footsteps, follow_midpoint, yaw_of_deg
 
 CART = "object: {kind: cart, waypoints: [[2, 0.0, 0, 30.0], [10, 1.0, 0.5, 30.0]]}"
@@ -146,8 +148,6 @@ CART_YAML = "object: {kind: cart, waypoints: [[1, 0.65, 0, 0], [4, 1.0, 0, 0]]}\
     ("object: {kind: cart, model: ../cart}", r"object\.model: must name a model file in models/"),
 ])
 def test_bad_object_configs_name_the_field(yaml, match):
-    from lomanip.config import ConfigError
-
     with pytest.raises(ConfigError, match=match):
         load_scenario(data=yaml)
 
@@ -159,18 +159,11 @@ def test_bad_object_configs_name_the_field(yaml, match):
      r"object\.params: a cart object takes no params"),
 ])
 def test_object_errors_found_at_setup_name_the_field(yaml, match):
-    from lomanip.config import ConfigError
-    from lomanip.diagram import build_closed_loop
-
     with pytest.raises(ConfigError, match=match):
         build_closed_loop(load_scenario(data=yaml))
 
 
 def test_a_handle_out_of_reach_is_a_clear_error():
-    from lomanip.config import ConfigError, resolve_scenario_path
-    from lomanip.diagram import scenario_setup
-    from lomanip.overrides import apply_overrides
-
     cfg = load_scenario(resolve_scenario_path("cart_pushing"))
     setup = scenario_setup(cfg)  # the shipped distance: the grippers reach the handle
     np.testing.assert_allclose(setup.object_pose0[:3], [0.65, 0.0, 0.0])
@@ -181,9 +174,6 @@ def test_a_handle_out_of_reach_is_a_clear_error():
 
 def test_a_region_friction_the_objects_contacts_cannot_reach_is_a_config_error():
     """Drake's combination rule caps the effective coefficient below twice the object's own."""
-    from lomanip.config import ConfigError, FloorConfig
-    from lomanip.objects.floor import ContactSpec, check_regions
-
     regions = [FloorRegionConfig(name="a", friction=0.5)]
     check_regions(regions, FloorConfig(regions=regions), ContactSpec(0.3, 1e5, 0.0), "floor.regions")
     with pytest.raises(ConfigError, match=r"floor\.regions: region 'a' asks for an effective friction 0\.5; .* < 0\.4"):

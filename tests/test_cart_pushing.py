@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from lomanip.cli import main
@@ -68,8 +69,6 @@ def test_push_tracks_the_friction_of_each_region(runs):
 
 
 def test_friction_change_at_run_time_reaches_the_hands(runs):
-    import numpy as np
-
     log, m = runs["cart_pushing_friction_change"]
     hands = log["est.hand_wrenches"].reshape(-1, 2, 9)
     push = -hands[:, :, 6].sum(axis=1)

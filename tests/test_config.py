@@ -1,6 +1,7 @@
 """Scenario configs: every shipped YAML loads; every number has a finite range checked with its YAML path; bad
 values, bad files and plans that cannot be followed fail naming the field; ``--set`` sets exactly one field."""
 
+import copy
 import dataclasses
 
 import pytest
@@ -8,10 +9,16 @@ import pytest
 from lomanip.config import DIAGRAMS_DIR, ConfigError, load_scenario, resolve_scenario_path
 from lomanip.config.models import RobotModel
 from lomanip.config.loading import load_model
+from lomanip.config.plan import SWING_PROFILES as SCHEMA_SWING_PROFILES
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import Range, undeclared_numeric_fields
 from lomanip.footsteps import SWING_PROFILES
+from lomanip.objects import KINDS
+from lomanip.objects.box import BoxModel
+from lomanip.objects.cart import CartModel
 from lomanip.overrides import apply_overrides
+from lomanip.resolve import load_resolved, resolve
+from lomanip.robot import load_robot_model, urdf_mass
 
 
 @pytest.mark.parametrize("path", sorted(DIAGRAMS_DIR.glob("*.yaml")), ids=lambda p: p.stem)
@@ -21,8 +28,6 @@ def test_shipped_scenarios_load(path):
 
 
 def test_every_number_of_every_schema_has_a_finite_range():
-    from lomanip.objects import KINDS
-
     schemas = [ScenarioConfig, RobotModel] + [s for k in KINDS.values() for s in (k.model_schema, k.params_schema) if s]
     for schema in schemas:
         assert undeclared_numeric_fields(schema) == [], schema.__name__
@@ -32,16 +37,11 @@ def test_every_number_of_every_schema_has_a_finite_range():
 
 def test_the_shipped_models_load_validated():
     assert load_model(RobotModel, "jvrc1").feet["left"].body
-    from lomanip.objects.box import BoxModel
-    from lomanip.objects.cart import CartModel
-
     assert load_model(CartModel, "cart").mass == 10.0 and load_model(BoxModel, "box").mass == 5.0
 
 
 def test_the_schema_names_the_swing_profiles_the_footsteps_implement():
-    from lomanip.config.plan import SWING_PROFILES as NAMES
-
-    assert set(NAMES) == set(SWING_PROFILES)
+    assert set(SCHEMA_SWING_PROFILES) == set(SWING_PROFILES)
 
 
 def test_defaults_are_valid_and_validation_does_not_change_them():
@@ -165,12 +165,6 @@ def test_bad_overrides_name_the_key(item, match):
 
 
 def test_robot_dependent_fields_take_the_robot_models_values_and_are_checked_then():
-    import copy
-
-    from lomanip.config import load_scenario
-    from lomanip.resolve import resolve
-    from lomanip.robot import load_robot_model, urdf_mass
-
     given = load_scenario(data="description: x")
     kept = copy.deepcopy(given)
     cfg = resolve(given)
@@ -191,8 +185,6 @@ def test_robot_dependent_fields_take_the_robot_models_values_and_are_checked_the
 
 def test_a_scenario_extends_its_base(tmp_path):
     """``base: NAME``: the base's fields with the file's on top, mappings merged key by key, other values replaced."""
-    from lomanip.config import load_scenario
-
     child = tmp_path / "child.yaml"
     child.write_text("base: test_case_1\nrobot: {name: g1}\nplan: {hand_force_scale: 0.5, footsteps: {num_steps: 3}}\n")
     cfg = load_scenario(child)
@@ -226,9 +218,6 @@ def test_a_scenario_extends_its_base(tmp_path):
 
 
 def test_set_robot_name_moves_a_scenario_to_that_robot():
-    from lomanip.resolve import load_resolved
-    from lomanip.robot import load_robot_model
-
     cfg = load_resolved("step_in_place", ["robot.name=g1"])
     stand = load_robot_model("g1").standing
     assert cfg.plan.com_height == stand.com_height != load_robot_model("jvrc1").standing.com_height

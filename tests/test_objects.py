@@ -7,13 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lomanip.config import load_scenario, resolve_scenario_path
-from lomanip.diagram import scenario_setup
+from lomanip.config import ConfigError, load_scenario, resolve_scenario_path
+from lomanip.diagram import hand_defaults, scenario_setup
 from lomanip.dynamics import GRAVITY, zmp_scale_offset_arrays
 from lomanip.objects import KINDS, ManipulatedObject, ObjectParams, PlantHandles, make_object, register
 from lomanip.objects.planning import compose_poses, planar_to_pose, walking_frame
 from lomanip.overrides import apply_overrides
 from lomanip.runner import run_scenario
+from lomanip.spatial import rotation_rpy
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -63,8 +64,6 @@ def test_a_kind_defined_in_a_test_runs_in_the_closed_loop(dumbbell):
 
 
 def test_an_unknown_kind_is_named():
-    from lomanip.config import ConfigError
-
     with pytest.raises(ConfigError, match=r"object\.kind: must be one of \['none', 'bobbin', 'box', 'cart'\], got 'crate'"):
         make_object(load_scenario(data="object: {kind: crate}"))
 
@@ -106,7 +105,6 @@ def test_a_hand_task_in_the_walking_frame_walks_with_the_robot_and_its_wrench_en
     np.testing.assert_allclose(plan.hands["left"]["pose"][:, :3], expected[:, :3], atol=1e-9)
     end = plan.hands["left"]["pose"][-1]
     assert end[0] == pytest.approx(0.6 + 0.05 * np.sqrt(0.5), abs=1e-6)  # it walked ...
-    from lomanip.spatial import rotation_rpy
 
     start = plan.hands["left"]["pose"][0]  # ... and turned with the frame, keeping its orientation in it
     np.testing.assert_allclose(rotation_rpy(end[3:]), rotation_rpy([0, 0, np.radians(45.0)]) @ rotation_rpy(start[3:]),
@@ -123,7 +121,6 @@ def test_a_hand_task_in_the_walking_frame_walks_with_the_robot_and_its_wrench_en
 def test_an_unset_hand_position_in_the_walking_frame_is_the_nominal_grippers():
     cfg = load_scenario(data=walking_scenario("  right_hand: {contact: true, frame: midpoint}\n"))
     setup = scenario_setup(cfg)
-    from lomanip.diagram import hand_defaults
 
     start = hand_defaults(setup.ctrl, cfg.plan.midpoint)["right"]
     np.testing.assert_allclose(setup.plan.hands["right"]["pose"][0], start, atol=1e-9)

@@ -8,6 +8,7 @@ import pytest
 
 from lomanip.config import load_scenario
 from lomanip.runner import run_scenario
+from lomanip.sweep.runs import expand, load_spec
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 BLOCKS = re.findall(r"```yaml\n(.*?)```", README.read_text(), flags=re.S)
@@ -29,8 +30,6 @@ def test_a_readme_example_loads_and_runs(text):
 
 @pytest.mark.parametrize("text", STUDIES, ids=[f"study{i}" for i in range(len(STUDIES))])
 def test_a_readme_study_loads_and_expands(tmp_path, text):
-    from lomanip.sweep.runs import expand, load_spec
-
     path = tmp_path / "study.yaml"
     path.write_text(text)
     assert len(expand(load_spec(path), tmp_path)) >= 2

@@ -1,5 +1,6 @@
 """lomanip sweep: specs checked up front, one table whatever the scheduler, resume, failing runs, maps."""
 
+import fcntl
 import json
 import os
 import shutil
@@ -15,7 +16,9 @@ import pytest
 pd = pytest.importorskip("pandas")
 pytest.importorskip("distributed")
 
-from lomanip.cli import main  # noqa: E402
+from distributed import Client  # noqa: E402
+
+from lomanip.cli import main, resolve_sweep_spec  # noqa: E402
 from lomanip.config.schema import ConfigError  # noqa: E402
 from lomanip.sweep.engine import run_sweep  # noqa: E402
 from lomanip.sweep.plots import plot_sweep, stands_up_to, summary_lines  # noqa: E402
@@ -127,7 +130,6 @@ def test_one_table_with_the_synchronous_scheduler_a_local_cluster_and_a_real_sch
             procs.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard",
                                            "--host", "127.0.0.1"], env=env, stdout=subprocess.DEVNULL,
                                           stderr=subprocess.DEVNULL))
-        from distributed import Client
 
         with Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=60)
@@ -197,8 +199,6 @@ def test_a_metric_a_run_does_not_have_is_an_empty_column_not_an_abort(tmp_path):
 
 
 def test_a_folder_another_sweep_writes_to_is_refused(tmp_path):
-    import fcntl
-
     out = tmp_path / "out"
     out.mkdir()
     with open(out / ".lock", "w") as held:
@@ -268,8 +268,6 @@ def test_sweep_command_errors_are_one_line(tmp_path, capsys):
 
 
 def test_the_shipped_studies_expand(tmp_path):
-    from lomanip.cli import resolve_sweep_spec
-
     sizes = {}
     for name in ("cart_friction_mass", "test_case_3_disturbance", "push_recovery"):
         path = resolve_sweep_spec(name)

@@ -8,7 +8,6 @@ value up to which every run stood.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import matplotlib

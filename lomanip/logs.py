@@ -26,7 +26,8 @@ from lomanip.layouts import FEET, HANDS, unpack_hand_wrenches
 
 class LogBlock:
     """The signals of one block of a log, by attribute: ``log.est`` is a LogBlock, ``log.est.zmp`` its ``est.zmp``
-    array. A signal the block does not have is an AttributeError naming those it has."""
+    array. A signal the block does not have is an AttributeError naming those it has (a signal named ``signals`` is
+    ``log["BLOCK.signals"]``)."""
 
     __slots__ = ("_log", "_name")
 

@@ -245,7 +245,7 @@ def analysis_metrics(log: Log, analysis) -> dict:
     return out
 
 
-def object_metrics(log: Log, held: tuple[str, ...] = ("left", "right")) -> dict:
+def object_metrics(log: Log, held: tuple[str, ...] = HANDS) -> dict:
     """Metrics of the manipulated object, whatever its kind, from the observed pose ``object.pose`` against the
     planned one ``ref.object_pose``:
 

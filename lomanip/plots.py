@@ -17,12 +17,11 @@ from lomanip.logs import Log  # noqa: E402
 from lomanip.outputs import replace_file  # noqa: E402
 
 # what each figure reads
-SUPPORT_CHANNELS = ("ref.contact_phase", "ref.left_foot_pose", "ref.right_foot_pose")
-PLAN_CHANNELS = SUPPORT_CHANNELS + ("ref.zmp_ref", "ref.ext_zmp_ref", "pg.zmp", "pg.com", "ref.left_hand_wrench",
-                                    "ref.right_hand_wrench")
+SUPPORT_CHANNELS = ("ref.contact_phase",) + tuple(f"ref.{foot}_foot_pose" for foot in FEET)
+PLANNED_HAND_CHANNELS = tuple(f"ref.{hand}_hand_wrench" for hand in HANDS)
+PLAN_CHANNELS = SUPPORT_CHANNELS + ("ref.zmp_ref", "ref.ext_zmp_ref", "pg.zmp", "pg.com") + PLANNED_HAND_CHANNELS
 COMPARE_CHANNELS = SUPPORT_CHANNELS + ("ref.zmp_ref", "est.zmp", "est.com", "est.dcm", "pg.dcm")
-RUN_CHANNELS = COMPARE_CHANNELS + ("ref.ext_zmp_ref", "pg.com", "pg.zmp", "est.hand_wrenches", "ref.left_hand_wrench",
-                                   "ref.right_hand_wrench")
+RUN_CHANNELS = COMPARE_CHANNELS + ("ref.ext_zmp_ref", "pg.com", "pg.zmp", "est.hand_wrenches") + PLANNED_HAND_CHANNELS
 
 
 def support_bounds(log: Log, prefix: str = "ref") -> tuple[np.ndarray, np.ndarray]:

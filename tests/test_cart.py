@@ -21,6 +21,7 @@ from lomanip.objects import make_object
 from lomanip.objects.floor import (ContactSpec, add_regions, check_regions, combined_friction, region_friction,
                                    set_region_friction)
 from lomanip.objects.planning import WaypointTrajectory, follow_footsteps, follow_midpoint, yaw_of_deg
+from lomanip.overrides import apply_overrides
 
 CART = "object: {kind: cart, waypoints: [[2, 0.0, 0, 30.0], [10, 1.0, 0.5, 30.0]]}"
 

@@ -127,14 +127,17 @@ class Block(LeafSystem):
         bad = {k: v for k, v in views.items() if v not in VIEWS or k not in ("inputs", "state", "outputs")}
         if bad:
             raise ValueError(f"{owner}: views must map inputs/state/outputs to one of {VIEWS}, got {bad}")
+        unknown = [d for d in depends if d not in ("inputs", "state", "time")]
+        if unknown:
+            raise ValueError(f"{owner}: depends names 'inputs', 'state' or 'time', got {unknown}")
         self._floats = {part: views[part] == "floats" for part in ("inputs", "state", "outputs")}
-        self.input_sizes = {k: int(n) for k, n in (inputs or {}).items()}
-        self.output_sizes = {k: int(n) for k, n in (outputs or {}).items()}
         initial = {k: np.zeros(v) if isinstance(v, int) else np.asarray(v, dtype=float).ravel()
                    for k, v in (state or {}).items()}
         empty = [k for k, v in initial.items() if v.size == 0]
         if empty:
             raise ValueError(f"{owner}: state groups {empty} are empty (give a size >= 1 or initial values)")
+        self.input_sizes = {k: int(n) for k, n in (inputs or {}).items()}
+        self.output_sizes = {k: int(n) for k, n in (outputs or {}).items()}
         self.state_sizes = {k: v.size for k, v in initial.items()}
         self.input_layout = layout_of(self.input_sizes)
         self.output_layout = layout_of(self.output_sizes)
@@ -143,34 +146,40 @@ class Block(LeafSystem):
         self._Y = view_classes(owner, "outputs", self.output_layout)[views["outputs"]]
         self._X = view_classes(owner, "state", self.state_layout)[views["state"]]
         self._outputs_size = sum(self.output_sizes.values())
-        # inputs: one port (its signal's, or the multiplexed "inputs")
+        # calc sees only what it depends on (an input evaluated needlessly would pull upstream blocks)
+        self._calc_reads = {part: part in depends for part in ("inputs", "state")}
+        self._declare_input_port()
+        self._declare_state(initial, period, owner)
+        self._declare_outputs(depends)
+
+    def _declare_input_port(self) -> None:
+        """One input port: its signal's, or the multiplexed ``inputs``."""
         self._input_port = None
         if len(self.input_sizes) == 1:
             (name, n), = self.input_sizes.items()
             self._input_port = self.DeclareVectorInputPort(name, n)
         elif self.input_sizes:
             self._input_port = self.DeclareVectorInputPort("inputs", sum(self.input_sizes.values()))
-        # state and its update
+
+    def _declare_state(self, initial: dict, period: float | None, owner: str) -> None:
+        """The state groups as one discrete state vector, and its periodic update."""
         self._state_index = None
         if initial:
             if period is None or not period > 0.0:
                 raise ValueError(f"{owner}: a block with state needs a period > 0, got {period}")
             self._state_index = self.DeclareDiscreteState(BasicVector(np.concatenate(list(initial.values()))))
             self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update_cb)
-        # outputs: one port (its signal's, or "outputs" with a named slice port per signal)
+
+    def _declare_outputs(self, depends) -> None:
+        """One output port (its signal's, or the bundle ``outputs`` with a named slice port per signal), computed
+        from what ``depends`` names."""
         tickets = set()
-        # calc sees only what it depends on (an input evaluated needlessly would pull upstream blocks)
-        self._calc_reads = {part: part in depends for part in ("inputs", "state")}
-        for what in depends:
-            if what == "inputs":
-                tickets.add(self.all_input_ports_ticket())
-            elif what == "state":
-                if self._state_index is not None:
-                    tickets.add(self.discrete_state_ticket(self._state_index))
-            elif what == "time":
-                tickets.add(self.time_ticket())
-            else:
-                raise ValueError(f"{owner}: depends names 'inputs', 'state' or 'time', got {what!r}")
+        if "inputs" in depends:
+            tickets.add(self.all_input_ports_ticket())
+        if "state" in depends and self._state_index is not None:
+            tickets.add(self.discrete_state_ticket(self._state_index))
+        if "time" in depends:
+            tickets.add(self.time_ticket())
         self._bundle = None
         if len(self.output_sizes) == 1:
             (name, n), = self.output_sizes.items()

@@ -17,7 +17,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from lomanip.config.scenario import ScenarioConfig, validate
-from lomanip.config.schema import ConfigError, unwrap_optional, type_name, typed_value
+from lomanip.config.schema import MOVED_FIELDS, ConfigError, unwrap_optional, type_name, typed_value
 
 _TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
@@ -56,7 +56,9 @@ def _locate(cfg: ScenarioConfig, key: str):
         if not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)):
             raise ConfigError(f"--set {key}: {where} is {type_name(type(obj))}, it has no field {name!r}")
         if name not in _field_names(obj):
-            raise ConfigError(f"--set {key}: unknown key {name!r} in {where}; allowed: {_field_names(obj)}")
+            old = ".".join(path + [name])
+            moved = f" (it is {MOVED_FIELDS[old]} now)" if old in MOVED_FIELDS else ""
+            raise ConfigError(f"--set {key}: unknown key {name!r} in {where}{moved}; allowed: {_field_names(obj)}")
         t = typing.get_type_hints(type(obj))[name]
         path.append(name)
         parent, setter_key = obj, name
@@ -106,8 +108,8 @@ def _assign(cfg: ScenarioConfig, key: str, text: str) -> None:
 
 def apply_overrides(cfg: ScenarioConfig, assignments: list[str]) -> ScenarioConfig:
     """A copy of ``cfg`` with each ``key=value`` applied, then validated as a whole (so that fields that must agree,
-    like controller.period and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error names the
-    ``--set`` that gave the value."""
+    like controller.period and sim.time_step, can be set together); ``cfg`` itself is not changed. A range error
+    names the ``--set`` that gave the value."""
     out = copy.deepcopy(cfg)
     applied = []
     for item in assignments:

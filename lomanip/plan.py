@@ -177,6 +177,8 @@ class ReferencePlan:
         robot's nominal gripper poses); without it such a hand must not be in contact. ``obj``: the manipulated
         object, which gives the hands that hold it their poses and planned wrenches (and may give the footsteps).
         ``cfg``: a resolved scenario (``lomanip.resolve``: its robot's mass, CoM height, step widths)."""
+        if not cfg.robot_layer.name:
+            raise ValueError("ReferencePlan.from_config: the scenario is not resolved; plan lomanip.resolve.resolve(cfg)")
         dt, mass = cfg.controller.period, cfg.robot.mass
         n_h = int(round(cfg.pg.horizon / dt))
         n = int(math.ceil((cfg.duration + extra_time) / dt)) + n_h + 1

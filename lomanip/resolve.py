@@ -4,15 +4,17 @@ model -> the *resolved* scenario that every run, plan and study is built from.
 The layers, lowest first:
 
 1. the robot layer (``robot_layer``): what the robot model gives each scenario field it fills when the scenario
-   leaves it empty -- the robot's name, its mass (its URDF's), the CoM height, the step limits' feet widths, the
-   single-support ZMP's inward offset, the soles' CoP region, the fall height (from ``standing``), and the ZMP lag
-   rho of (15) at the controller period (from ``zmp_lag``);
+   leaves it empty (``ROBOT_FIELDS``) -- the robot's name, its mass (its URDF's), the CoM height, the step limits'
+   feet widths, the single-support ZMP's inward offset, the soles' CoP region, the fall height (from ``standing``),
+   and the ZMP lag rho of (15) at the controller period (from ``zmp_lag``);
 2. the scenario file, over the bases it extends (``base:``);
 3. the ``--set`` overrides;
 
 and, derived last, the feet midpoint an object the robot follows puts the feet at. ``resolve`` returns a new config
-(it never changes the one it is given) in which every one of these fields holds the value the run uses: a run's
-config.yaml is the resolved scenario, so it says which mass, CoM height or rho the run had. Resolving a resolved
+(it never changes the one it is given) in which every one of these fields holds the value the run uses, and whose
+``robot_layer`` section records which fields came from which robot at which period: a run's config.yaml is the
+resolved scenario, so it says which mass, CoM height or rho the run had, and resolving it again for another robot or
+period gives those fields the new robot's values (a field changed since keeps its value). Resolving a resolved
 scenario gives it back unchanged.
 """
 
@@ -23,34 +25,25 @@ import math
 from pathlib import Path
 
 from lomanip.config.models import RobotModel
-from lomanip.config.scenario import ScenarioConfig, load_scenario, resolve_scenario_path
+from lomanip.config.scenario import ROBOT_FIELDS, ScenarioConfig, load_scenario, resolve_scenario_path
 from lomanip.config.schema import ConfigError
+from lomanip.ik import TASK_KINDS
 from lomanip.objects import make_object
 from lomanip.overrides import apply_overrides
 from lomanip.robot.model import DEFAULT_ROBOT, load_robot_model
 from lomanip.robot.urdf import urdf_mass
 
-# the scenario fields the robot layer fills: dotted path -> the value that means "the robot model's"
-ROBOT_FIELDS = {
-    "robot.name": "",
-    "robot.mass": 0.0,
-    "robot.sole_half_length": None,
-    "robot.sole_half_width": None,
-    "plan.com_height": None,
-    "plan.footsteps.limits.nominal_width": None,
-    "plan.footsteps.limits.min_width": None,
-    "plan.footsteps.zmp_inward_offset": None,
-    "sim.fall_height": None,
-    "st.zmp_lag_rho": 0.0,
-}
+
+def _robot_model(name: str) -> RobotModel:
+    try:
+        return load_robot_model(name or DEFAULT_ROBOT)
+    except ConfigError as e:
+        raise ConfigError(f"robot.name: {e}") from None
 
 
 def scenario_robot(cfg: ScenarioConfig) -> RobotModel:
     """The model of the scenario's robot (``robot.name``; "": the default robot); a ConfigError naming the field."""
-    try:
-        return load_robot_model(cfg.robot.name or DEFAULT_ROBOT)
-    except ConfigError as e:
-        raise ConfigError(f"robot.name: {e}") from None
+    return _robot_model(cfg.robot.name)
 
 
 def robot_layer(model: RobotModel, name: str, period: float) -> dict:
@@ -79,19 +72,40 @@ def _section(cfg, path: str):
     return obj, name
 
 
+def _release(cfg: ScenarioConfig) -> None:
+    """The fields a previous resolution took from a robot model and that still hold that model's values (as its
+    ``robot_layer`` records) are empty again, on ``cfg`` (a copy: ``resolve``'s)."""
+    taken = cfg.robot_layer
+    if not taken.fields:
+        return
+    before = robot_layer(_robot_model(taken.name), taken.name, taken.period)
+    for path in taken.fields:
+        section, field = _section(cfg, path)
+        if getattr(section, field) == before[path]:
+            setattr(section, field, ROBOT_FIELDS[path])
+
+
 def resolve(cfg: ScenarioConfig) -> ScenarioConfig:
     """The resolved scenario of ``cfg`` (see the module docstring): a new config, validated, ``cfg`` unchanged."""
     out = copy.deepcopy(cfg)
+    _release(out)
     name = out.robot.name or DEFAULT_ROBOT
-    layer = robot_layer(scenario_robot(out), name, out.controller.period)
+    layer = robot_layer(_robot_model(name), name, out.controller.period)
+    taken = []
     for path, unset in ROBOT_FIELDS.items():
         section, field = _section(out, path)
         if getattr(section, field) == unset:
             if layer[path] is None:
                 raise ConfigError(f"{path}: must be set (in [1, 1e4] rad/s): robot model {name!r} has no zmp_lag "
-                                  "table")
+                                  "table to take it from")
             setattr(section, field, layer[path])
+            taken.append(path)
+    out.robot_layer.name, out.robot_layer.period, out.robot_layer.fields = name, out.controller.period, taken
     out.validate()
+    for i, task in enumerate(out.ik.tasks):  # the kind now; its frame and params once the robot is built
+        if task.kind not in TASK_KINDS:
+            raise ConfigError(f"ik.tasks[{i}].kind: must be one of the IK task kinds {sorted(TASK_KINDS)}, got "
+                              f"{task.kind!r}")
     obj = make_object(out)
     start = obj.start_midpoint() if obj is not None else None
     if start is not None:  # the feet start behind the object the robot follows

@@ -1,8 +1,8 @@
 """Per-block timing of a closed loop: exclusive wall time of each block's Python callbacks, per controller tick.
 
-Every Python callback a block hands Drake is one of ``lomanip.systems.block.Block``'s dispatchers (its outputs, its
-state update, an abstract output), so these tools need no list of blocks: they wrap the dispatchers while active
-(*before* the diagram is built: Drake keeps the bound methods it was given at declaration) and name each call by its
+Every Python callback that runs a block is one of ``lomanip.systems.block.Block``'s dispatchers (its outputs, its
+state update, an abstract output), looked up at each call, so these tools need no list of blocks: they wrap the
+dispatchers while active (around the simulation; blocks made before or after alike) and name each call by its
 system's path in the diagram, as ``lomanip.diagram`` names the blocks: ``ik``, ``st.force_error``, a user's block by
 its name.
 
@@ -58,14 +58,15 @@ class ReplayCallbacks(_Patched):
     def _wrap(self, fn):
         done: dict = {}
 
-        def replay(obj, context, out, *args, **kwargs):
+        def replay(obj, context, *args):
             if fn.__name__ == "_update_cb":  # an update event: the state keeps its value
                 if id(obj) not in done:
-                    done[id(obj)] = fn(obj, context, out, *args, **kwargs)
+                    done[id(obj)] = fn(obj, context, *args)
                 return None
-            key = (id(obj), fn.__name__)
+            out = args[-1]  # (output) or, for an abstract port, (name, value)
+            key = (id(obj), *args[:-1])
             if key not in done:
-                fn(obj, context, out, *args, **kwargs)
+                fn(obj, context, *args)
                 value = out.get_value()
                 done[key] = value.copy() if hasattr(value, "copy") else value
             elif fn.__name__ == "_abstract_cb":

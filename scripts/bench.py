@@ -4,8 +4,8 @@
     python scripts/bench.py [--duration 10] [--repeats 3] [--controller-period 0.005] [--json FILE]
 
 Same model and contact settings for both: (1) the plant alone, its PD actuators holding the nominal posture; (2) the
-closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_step (1 ms), controller at pg.dt (2 ms;
-``--controller-period`` sets it).
+closed loop stepping in place (diagrams/step_in_place.yaml), plant at sim.time_step (1 ms), controller at
+controller.period (2 ms; ``--controller-period`` sets it).
 Real-time factors are medians over the repeats; the ratio is of the median wall times (and, less sensitive to other
 load on the machine, of the median CPU times of this process). A last closed-loop run with
 every block's callbacks timed (lomanip.timing.BlockTimer) gives each block's median exclusive time per controller tick.
@@ -90,7 +90,7 @@ def main(argv=None):
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--controller-period", type=float, metavar="SECONDS",
-                    help="the controller period pg.dt (default: the scenario's)")
+                    help="the controller period controller.period (default: the scenario's)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--floor", action="store_true", help="also time the closed loop with free Python blocks")
     ap.add_argument("--json")

@@ -8,7 +8,7 @@ the window that follows each step (``--window``, 0.1 s: after it the DCM dynamic
 over as the CoM starts to move) by least squares on its exact discretisation
 z^a[k+1] - z^a[k] = (1 - exp(-rho dt)) (z^c[k] - z^a[k]); the fit error is the RMS difference, over those windows,
 between the measured z^a and the lag model driven by the logged z^c.
-rho depends on the controller period: ``--set pg.dt=0.005`` identifies it there (models/<robot>.yaml keeps one per
+rho depends on the controller period: ``--set controller.period=0.005`` identifies it there (models/<robot>.yaml keeps one per
 period). When the measured ZMP moves past the command within one tick the fit saturates at alpha = 1 - 1e-12
 (rho = 27.6 / dt): no first-order lag is slower than the loop, and the term dgamma_bar_H / (kappa rho) of (26) vanishes.
 

@@ -103,8 +103,40 @@ def test_views_name_every_signal_and_refuse_a_wrong_size():
     view.a = [7.0]
     np.testing.assert_array_equal(arr, [7.0, 4.0, 5.0, 6.0])
     assert type(view.b) is np.ndarray and view.a == 7.0  # plain numpy: no subclass overhead in the arithmetic
+    with pytest.raises(ValueError, match=r"T\.b: \(2,\) values for a signal of size 3"):
+        view.b = [1.0, 2.0]
+    view.b = 0.5  # a number: the whole signal, in either view
+    floats.b = 0.5
+    floats.a = [9.0]  # a size-1 signal takes a number or one value
+    assert list(arr[1:]) == floats.b == [0.5, 0.5, 0.5] and floats.a == 9.0
     with pytest.raises(ValueError, match="taken by the view"):
         view_classes("T", "inputs", {"index": slice(0, 1)})
+
+
+class Forgetful(Block):
+    """Writes ``a`` but forgets ``b``."""
+
+    def __init__(self, views):
+        super().__init__()
+        self.declare(outputs={"a": 1, "b": 2}, depends=(), views={"outputs": views})
+
+    def calc(self, context, u, x, y):
+        y.a = 1.0
+
+
+@pytest.mark.parametrize("views", ["floats", "array"])
+def test_an_output_a_block_forgets_to_write_is_nan_and_a_contract_without_its_callback_is_refused(views):
+    block = Forgetful(views)
+    ctx = block.CreateDefaultContext()
+    assert block.GetOutputPort("a").Eval(ctx)[0] == 1.0 and np.isnan(block.GetOutputPort("b").Eval(ctx)).all()
+
+    class NoCalc(Block):
+        def __init__(self):
+            super().__init__()
+            self.declare(outputs={"a": 1})
+
+    with pytest.raises(TypeError, match="NoCalc: a block with outputs needs calc"):
+        NoCalc()
 
 
 def test_blocks_wire_by_signal_name_and_name_what_is_missing():

@@ -98,6 +98,7 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("object: {actual: {friction: 2.5}}", r"object\.actual\.friction: must be a finite number in \[0, 2\]"),
         ("plan: {left_hand: {frame: pelvis}}", r"plan\.left_hand\.frame: must be one of \['world', 'midpoint', 'object'\]"),
         ("robot: {name: nobody}", r"robot\.name: must name a model file in models/"),
+        ("pg: {dt: 0.005}", r"^pg\.dt: unknown field \(it is controller\.period now\)"),
         ("pg: {horizon: 2.0, bogus: 1}", r"^pg\.bogus: unknown field; pg has \['horizon'"),
         ("pg: {horizon: fast}", r"^pg\.horizon: expected a number, got 'fast'"),
         ("plan: {midpoint: 1}", r"^plan\.midpoint: expected a list of numbers, got 1"),

@@ -169,6 +169,34 @@ def test_a_resolved_scenario_records_every_value_the_robot_gave_it(name):
     assert saved == cfg and resolve(saved) == cfg
 
 
+def test_a_run_config_moved_to_another_robot_or_period_takes_their_values():
+    """A resolved scenario (a run's config.yaml) with --set robot.name=g1: the fields its robot layer took from
+    JVRC-1 take G1's, the mass and the ZMP lag included; a field set on the same command line keeps its value, and so
+    does one that was never the robot's. With --set controller.period=0.004: rho at 4 ms."""
+    from lomanip.config import dump_scenario, load_scenario
+    from lomanip.overrides import apply_overrides
+    from lomanip.resolve import load_resolved, resolve
+    from lomanip.robot import urdf_mass
+
+    if not robot_available("g1"):
+        pytest.skip("the G1's URDF is not installed")
+    saved = load_scenario(data=dump_scenario(load_resolved("step_in_place", ["plan.footsteps.limits.max_forward=0.12"])))
+    assert saved.robot_layer.name == "jvrc1" and "plan.com_height" in saved.robot_layer.fields
+    moved = resolve(apply_overrides(saved, ["robot.name=g1", "plan.com_height=0.6"]))
+    g1 = load_robot_model("g1")
+    assert moved.plan.com_height == 0.6
+    assert moved.robot.mass == urdf_mass(g1) and moved.st.zmp_lag_rho == g1.zmp_lag_rho(0.002)
+    assert moved.plan.footsteps.limits.nominal_width == g1.standing.feet_width
+    assert moved.robot.sole_half_width == g1.standing.sole_half_width
+    assert moved.sim.fall_height == g1.standing.fall_height
+    assert moved.plan.footsteps.limits.max_forward == 0.12
+    assert moved.robot_layer.name == "g1" and "plan.com_height" not in moved.robot_layer.fields
+    faster = resolve(apply_overrides(saved, ["controller.period=0.004"]))
+    assert faster.st.zmp_lag_rho == load_robot_model("jvrc1").zmp_lag_rho(0.004) != saved.st.zmp_lag_rho
+    kept = resolve(apply_overrides(saved, ["st.zmp_lag_rho=250", "controller.period=0.004"]))
+    assert kept.st.zmp_lag_rho == 250.0  # set: no longer the model's
+
+
 def test_a_model_that_names_a_missing_package_says_what_to_install():
     from pydrake.common.yaml import yaml_dump_typed
 

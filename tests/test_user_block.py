@@ -39,9 +39,9 @@ def runs():
     cfg = load_resolved("step_in_place", duration=1.2)
     dt = cfg.controller.period
     plain_log, _ = build_closed_loop(cfg).simulate()
-    with BlockTimer(dt) as timer:
-        loop = build_closed_loop(cfg, [BlockSpec("zmp_lp", ZmpLowPass(dt, PERIOD), {"zmp": "est.zmp"})])
-    log, info = loop.simulate()
+    loop = build_closed_loop(cfg, [BlockSpec("zmp_lp", ZmpLowPass(dt, PERIOD), {"zmp": "est.zmp"})])
+    with BlockTimer(dt) as timer:  # around the simulation: it wraps every block's callbacks, made before or after
+        log, info = loop.simulate()
     return cfg, plain_log, log, info, timer, loop
 
 
@@ -82,3 +82,31 @@ def test_timing_and_the_picture_know_a_users_block_by_its_name(runs):
     a = 1.0 - math.exp(-cfg.controller.period / PERIOD)
     np.testing.assert_allclose(loop.signal(context, "zmp_lp", "zmp_filtered"), a * loop.signal(context, "est", "zmp"),
                                rtol=1e-12)
+
+
+class ConstantOffset(Block):
+    """A constant 2-vector, ``offset``."""
+
+    def __init__(self, value):
+        super().__init__()
+        self._value = list(value)
+        self.declare(outputs={"offset": 2}, depends=())
+
+    def calc(self, context, u, x, y):
+        y.offset = self._value
+
+
+def test_a_users_block_feeds_an_input_of_the_loop_in_place_of_what_fed_it(runs):
+    """``feeds``: the stabilizer's command-ZMP offset from a user's block instead of the builder's zero source: the
+    command ZMP moves by exactly that offset at the first tick (nothing else has acted yet)."""
+    cfg, plain_log, *_ = runs
+    short = load_resolved("step_in_place", duration=0.004)
+    spec = BlockSpec("shift", ConstantOffset((0.01, -0.02)), feeds={"st.zmp_command_offset": "offset"})
+    log, _ = build_closed_loop(short, [spec]).simulate()
+    np.testing.assert_allclose(log["st.zmp_command"][0] - plain_log["st.zmp_command"][0], [0.01, -0.02], atol=1e-15)
+    with pytest.raises(ValueError, match=r"shift: feeds 'nowhere\.x': no block 'nowhere'"):
+        build_closed_loop(short, [BlockSpec("shift", ConstantOffset((0.0, 0.0)), feeds={"nowhere.x": "offset"})])
+    with pytest.raises(ValueError, match=r"inputs that nothing feeds: \['zmp_lp\.zmp'\]"):
+        build_closed_loop(short, [BlockSpec("zmp_lp", ZmpLowPass(short.controller.period, PERIOD))])
+    with pytest.raises(ValueError, match=r"a block's name must be .* got 'logger'"):
+        build_closed_loop(short, [BlockSpec("logger", ConstantOffset((0.0, 0.0)))])

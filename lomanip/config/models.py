@@ -130,7 +130,8 @@ class RobotModel(Section):
     # ``solve_joints`` (with the floating base) solved by the IK
     nominal_posture_deg: dict[str, float] = mapping(num(0.0, -360.0, 360.0, "deg"))
     solve_joints: list[str] = sections(max_items=100)
-    # rho of (15) per controller period, increasing periods; ``st.zmp_lag_rho: 0`` takes it from here at controller.period
+    # rho of (15) per controller period, increasing periods; ``st.zmp_lag_rho: 0`` takes it from here at
+    # controller.period
     zmp_lag: list[ZmpLagPoint] = sections(max_items=50)
 
     def zmp_lag_rho(self, period: float) -> float:

@@ -7,8 +7,8 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
-from lomanip.config.controller import (ControllerConfig, FootDampingConfig, HandImpedanceConfig, IkConfig, PgConfig,
-                                      StConfig, WrenchQpConfig)
+from lomanip.config.controller import (DT_MAX, ControllerConfig, FootDampingConfig, HandImpedanceConfig, IkConfig,
+                                      PgConfig, StConfig, WrenchQpConfig)
 from lomanip.config.models import RobotConfig
 from lomanip.config.objects import FloorConfig, ObjectConfig
 from lomanip.config.paths import DIAGRAMS_DIR
@@ -46,6 +46,42 @@ class AnalysisConfig(Section):
     disturbance_windows: list[WindowConfig] = sections(max_items=100)
 
 
+# the scenario fields a robot model fills when a scenario leaves them empty (lomanip.resolve): dotted path -> the
+# value that means "the robot model's"
+ROBOT_FIELDS = {
+    "robot.name": "",
+    "robot.mass": 0.0,
+    "robot.sole_half_length": None,
+    "robot.sole_half_width": None,
+    "plan.com_height": None,
+    "plan.footsteps.limits.nominal_width": None,
+    "plan.footsteps.limits.min_width": None,
+    "plan.footsteps.zmp_inward_offset": None,
+    "sim.fall_height": None,
+    "st.zmp_lag_rho": 0.0,
+}
+
+
+@dataclass
+class RobotLayerConfig(Section):
+    """What the resolution of this scenario took from its robot's model (``lomanip.resolve`` writes it; a run's
+    config.yaml holds it): the robot ``name``, the controller ``period`` it was taken at, and the ``fields`` whose
+    values are that model's. Resolving the scenario again for another robot (``--set robot.name=...``) or period
+    (``--set controller.period=...``) gives those fields the new robot's values at the new period; a field whose
+    value was changed since keeps it. Empty (the default): nothing taken yet."""
+
+    name: str = ""
+    period: float = num(0.0, 0.0, DT_MAX, "s")
+    fields: list[str] = field(default_factory=list)
+
+    def check(self, path: str) -> None:
+        unknown = [f for f in self.fields if f not in ROBOT_FIELDS]
+        require(not unknown, f"{path}.fields", f"must name fields a robot model fills ({list(ROBOT_FIELDS)})",
+                unknown)
+        require(not self.fields or (bool(self.name) and self.period > 0.0), path,
+                "must give the robot's name and the period its fields were taken at", [self.name, self.period])
+
+
 @dataclass
 class ScenarioConfig(Section):
     description: str = ""
@@ -63,6 +99,7 @@ class ScenarioConfig(Section):
     object: ObjectConfig = field(default_factory=ObjectConfig)
     floor: FloorConfig = field(default_factory=FloorConfig)
     hand_impedance: HandImpedanceConfig = field(default_factory=HandImpedanceConfig)
+    robot_layer: RobotLayerConfig = field(default_factory=RobotLayerConfig)
 
     def check(self, path: str) -> None:
         dt, h = self.controller.period, self.sim.time_step

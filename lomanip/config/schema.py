@@ -214,6 +214,10 @@ def typed_value(value, t, path: str):
     raise ConfigError(f"{path or 'the file'}: expected {type_name(t)}, got {_show(value)}")
 
 
+# fields that moved: their old YAML path -> the new one (an old file's error says where the field is now)
+MOVED_FIELDS = {"pg.dt": "controller.period"}
+
+
 def section_data(cls, data: dict, path: str = "") -> dict:
     """A mapping for the section ``cls``: unknown keys and ill-typed values are ConfigErrors naming their path."""
     hints = typing.get_type_hints(cls)
@@ -221,7 +225,9 @@ def section_data(cls, data: dict, path: str = "") -> dict:
     out = {}
     for key, value in data.items():
         if key not in hints or key not in names:
-            raise ConfigError(f"{join(path, str(key))}: unknown field; {path or 'the top level'} has {names}")
+            where = join(path, str(key))
+            moved = f" (it is {MOVED_FIELDS[where]} now)" if where in MOVED_FIELDS else ""
+            raise ConfigError(f"{where}: unknown field{moved}; {path or 'the top level'} has {names}")
         out[key] = typed_value(value, hints[key], join(path, key))
     return out
 

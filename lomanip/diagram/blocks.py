@@ -16,33 +16,44 @@ from lomanip.systems.block import as_block
 from lomanip.systems.logger import TickLogger
 
 
+# names the builders give systems that are not blocks (or name signals of: "plant.robot_state")
+RESERVED_NAMES = ("plant", "scene_graph", "logger", "log_signals", "applied_forces")
+
+
 @dataclass
 class BlockSpec:
     """A block to add to a diagram: its ``name`` (its system's name, its log prefix, its label in the picture), its
-    ``system`` (a ``lomanip.systems.block.Block``, or any Drake system with named ports) and where each of its inputs
-    comes from: ``inputs`` {input port: "block.signal"}."""
+    ``system`` (a ``lomanip.systems.block.Block``, or any Drake system with named ports), where each of its inputs
+    comes from (``inputs`` {input port: "block.signal"}) and the inputs of other blocks it feeds instead of what fed
+    them (``feeds`` {"block.input": "this block's output"}: e.g. an estimate the stabilizer reads in place of the
+    estimator's)."""
 
     name: str
     system: object
     inputs: dict = field(default_factory=dict)
+    feeds: dict = field(default_factory=dict)
 
 
 class Blocks:
     """The named blocks of a diagram being built. ``add(name, system, inputs)`` adds a block (its face,
     ``as_block``) and says where its inputs come from, as "block.signal" (a signal of a block added before or after)
-    or an OutputPort; ``source(name, port)`` names a signal of a system that is not a block (the plant's), e.g.
-    "plant.robot_state"; ``connect()`` wires every input once all are added (an unknown signal is an error naming
-    it). ``systems[name]`` is a block's own system, ``faces[name]`` its named ports."""
+    or an OutputPort; ``wire`` says it for more inputs of a block (replacing what fed them); ``source(name, port)``
+    names a signal of a system that is not a block (the plant's), e.g. "plant.robot_state"; ``connect()`` wires every
+    input once all are added: an unknown signal, or an input of a block that nothing feeds, is an error naming it.
+    ``systems[name]`` is a block's own system, ``faces[name]`` its named ports."""
 
     def __init__(self, builder: DiagramBuilder):
         self.builder = builder
         self.systems: dict = {}
         self.faces: dict = {}
         self._sources: dict = {}
-        self._wires: list[tuple[str, str, object]] = []
+        self._wires: dict[tuple[str, str], object] = {}
 
     def add(self, name: str, system, inputs: dict | None = None):
-        if name in self.faces or name in self._sources:
+        if not name or "." in name or name in RESERVED_NAMES:
+            raise ValueError(f"a block's name must be non-empty, without '.', and none of {list(RESERVED_NAMES)}; "
+                             f"got {name!r}")
+        if name in self.faces:
             raise ValueError(f"a block named {name!r} is in the diagram already")
         face = as_block(name, system)
         self.builder.AddSystem(face)
@@ -50,10 +61,21 @@ class Blocks:
         self.wire(name, inputs or {})
         return system
 
+    def add_spec(self, spec: BlockSpec):
+        """Add the block ``spec`` describes, with its inputs and the inputs it feeds."""
+        self.add(spec.name, spec.system, spec.inputs)
+        for target, signal in spec.feeds.items():
+            block, _, port = target.partition(".")
+            if block not in self.faces:
+                raise ValueError(f"{spec.name}: feeds {target!r}: no block {block!r} (blocks: {sorted(self.faces)})")
+            self.wire(block, {port: signal if "." in signal else f"{spec.name}.{signal}"})
+        return spec.system
+
     def wire(self, block: str, inputs: dict) -> None:
-        """More inputs of the block ``block``: {input port: "block.signal" or an OutputPort}."""
+        """The inputs of the block ``block``: {input port: "block.signal" or an OutputPort}, replacing what was to
+        feed them."""
         for port, src in inputs.items():
-            self._wires.append((block, port, src))
+            self._wires[(block, port)] = src
 
     def source(self, name: str, port) -> None:
         """Name ``port`` (an OutputPort of a system that is not a block) as the signal ``name``."""
@@ -79,10 +101,15 @@ class Blocks:
         return face.GetInputPort(port)
 
     def connect(self) -> None:
-        """Wire every input given to ``add`` (once; called when every block is in)."""
-        for block, port, src in self._wires:
+        """Wire every input given to ``add`` and ``wire`` (once; called when every block is in). Every input of
+        every block must then be fed."""
+        for (block, port), src in self._wires.items():
             self.builder.Connect(src if not isinstance(src, str) else self.out(src), self.inp(block, port))
         self._wires.clear()
+        loose = [f"{name}.{face.get_input_port(i).get_name()}" for name, face in self.faces.items()
+                 for i in range(face.num_input_ports()) if not self.builder.IsConnectedOrExported(face.get_input_port(i))]
+        if loose:
+            raise ValueError(f"inputs that nothing feeds: {loose} (wire them: Blocks.add(name, system, inputs))")
 
 
 def logged_signals(system, full: bool) -> tuple[str, ...]:

@@ -150,8 +150,8 @@ class ClosedLoop:
 def build_closed_loop(cfg: ScenarioConfig, blocks: Sequence[BlockSpec] = (), zmp_offset=None) -> ClosedLoop:
     """The plant with the robot and the object, and every block of Fig. 1 (docs/design.md), logged at the controller
     period, for the scenario ``cfg`` (resolved here: ``lomanip.resolve``). ``blocks``: more blocks to add to the loop
-    (a user's: each reads the loop's signals by name, "block.signal", and the signals it declares in ``LOGGED`` are
-    logged under its name). ``zmp_offset``: optional Drake trajectory (2 rows) added to the ST's command ZMP (ZMP-lag
+    (a user's: each reads the loop's signals by name, "block.signal", may feed inputs of the loop's blocks instead of
+    what fed them, and the signals it declares in ``LOGGED`` are logged under its name). ``zmp_offset``: optional Drake trajectory (2 rows) added to the ST's command ZMP (ZMP-lag
     identification)."""
     setup = scenario_setup(cfg)
     builder = DiagramBuilder()
@@ -169,7 +169,7 @@ def build_closed_loop(cfg: ScenarioConfig, blocks: Sequence[BlockSpec] = (), zmp
         loop.add("object", ObjectObserver(world.plant.num_positions(instance), world.plant.num_velocities(instance)),
                  {"state": "plant.object_state"})
     for spec in blocks:
-        loop.add(spec.name, spec.system, spec.inputs)
+        loop.add_spec(spec)
     loop.connect()
     # the joint torques the plant applied (feed-forward + its PD servos, within the effort limits), per actuator
     actuation = world.plant.get_net_actuation_output_port(world.robot.instance)

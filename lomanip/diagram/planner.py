@@ -20,6 +20,7 @@ from lomanip.systems.reference import ReferenceGenerator
 
 @dataclass
 class Planner:
+    cfg: ScenarioConfig  # the resolved scenario (lomanip.resolve)
     diagram: Diagram
     plan: ReferencePlan
     logger: TickLogger
@@ -42,12 +43,13 @@ def build_planner(cfg: ScenarioConfig) -> Planner:
     add_pattern_generation(blocks, setup.cfg, setup.plan)
     blocks.connect()
     logger = add_logging(blocks, setup.cfg.controller.period, extra={"pg": PreviewControlPG.LOGGED_FULL})
-    return Planner(blocks.builder.Build(), setup.plan, logger)
+    return Planner(setup.cfg, blocks.builder.Build(), setup.plan, logger)
 
 
 def simulate_planner(cfg: ScenarioConfig, duration: float | None = None) -> Log:
     """Run the planning diagram for ``duration`` (default: the scenario's) and return its log."""
     planner = build_planner(cfg)
+    cfg = planner.cfg
     sim = Simulator(planner.diagram)
     sim.Initialize()
     # the logger samples at the tick's update, which runs when time moves past the tick: step half a tick more

@@ -53,7 +53,7 @@ class PlantHandles:
     floor_contacts: list = dataclasses.field(default_factory=list)
 
 
-def resolve(base: ObjectParams, override: ObjectParamsConfig) -> ObjectParams:
+def with_overrides(base: ObjectParams, override: ObjectParamsConfig) -> ObjectParams:
     """``base`` with the fields ``override`` sets."""
     return ObjectParams(
         mass=base.mass if override.mass is None else float(override.mass),
@@ -86,8 +86,8 @@ class ManipulatedObject:
         elif self.cfg.model:
             raise ConfigError(f"object.model: a {self.kind} object has no model file, got {self.cfg.model!r}")
         self.params = self._parse_params()
-        self.actual = resolve(self.model_params(), self.cfg.actual)
-        self.expected = resolve(self.actual, self.cfg.expected)
+        self.actual = with_overrides(self.model_params(), self.cfg.actual)
+        self.expected = with_overrides(self.actual, self.cfg.expected)
 
     def _parse_params(self):
         given = dict(self.cfg.params)

@@ -35,9 +35,16 @@ def load_robot_model(name: str = "") -> RobotModel:
     return model
 
 
+_KEYS: dict[int, tuple[RobotModel, str]] = {}
+
+
 def model_key(model: RobotModel) -> str:
-    """A hashable key of the model's data for the caches (and a study's run hash): its YAML."""
-    return yaml_dump_typed(model)
+    """A hashable key of the model's data for the caches (and a study's run hash): its YAML (dumped once per model
+    object; a model is never changed once loaded: a changed one is a new object, ``dataclasses.replace``)."""
+    held = _KEYS.get(id(model))
+    if held is None or held[0] is not model:
+        held = _KEYS[id(model)] = (model, yaml_dump_typed(model))
+    return held[1]
 
 
 def urdf_path(model: RobotModel) -> Path:

@@ -30,9 +30,14 @@ def _urdf_root(path: str):
 
 
 def urdf_mass(model: RobotModel) -> float:
-    """Total mass [kg] of the URDF's links after the model's edits, read without building a plant."""
-    root = ET.fromstring(robot_urdf_text(model))
-    return float(sum(float(m.get("value")) for m in root.iter("mass")))
+    """Total mass [kg] of the URDF's links after the model's edits, read without building a plant (once per model
+    and process)."""
+    return _mass_of(robot_urdf_text(model))
+
+
+@functools.lru_cache(maxsize=None)
+def _mass_of(urdf_text: str) -> float:
+    return float(sum(float(m.get("value")) for m in ET.fromstring(urdf_text).iter("mass")))
 
 
 def urdf_effort_limits(model: RobotModel) -> dict:

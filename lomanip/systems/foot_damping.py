@@ -86,7 +86,8 @@ class FootDampingControl(Block):
         # the state the tick's update keeps: the corrections and the measured wrenches' low-pass
         outputs |= {"corrections": 6, "filtered_wrenches": 12}
         # the outputs are this tick's step from this tick's wrenches (no extra tick of latency into the IK)
-        self.declare(inputs=inputs, outputs=outputs, state={"corrections": 6, "filtered_wrenches": 12}, period=dt)
+        self.declare(inputs=inputs, outputs=outputs, state={"corrections": 6, "filtered_wrenches": 12}, period=dt,
+                     update_reads=())
 
     def update(self, context, u, x, x_next):
         y = self.outputs_of(context)

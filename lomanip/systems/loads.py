@@ -27,7 +27,6 @@ class WrenchLoads(Block):
         """``loads``: (Body, p_BoBq_B, profile or list of profiles summed) triples; sampled every ``time_step`` up to
         ``duration``."""
         super().__init__()
-        self.declare()
         self._dt = time_step
         n = int(math.ceil(duration / time_step)) + 2
         times = np.arange(n) * time_step
@@ -46,19 +45,15 @@ class WrenchLoads(Block):
             force.body_index = body.index()
             force.p_BoBq_B = np.asarray(point, float)
             self._forces.append(force)
-        self.DeclareAbstractOutputPort(
-            "spatial_forces",
-            lambda: Value[list[ExternallyAppliedSpatialForce_[float]]](),
-            self._abstract_cb,
-            prerequisites_of_calc={self.time_ticket()},
-        )
+        self.declare(depends=("time",), abstract_outputs={
+            "spatial_forces": lambda: Value[list[ExternallyAppliedSpatialForce_[float]]]()})
         self._n = n
 
     def wrench_at(self, t: float) -> list[tuple[np.ndarray, np.ndarray]]:
         k = min(int(t / self._dt + 1e-6), self._n - 1)
         return [(f[k], m[k]) for f, m in self._samples]
 
-    def calc_abstract(self, context, output):
+    def calc_abstract(self, context, name, output):
         out = []
         for force, (f, m) in zip(self._forces, self.wrench_at(context.get_time())):
             force.F_Bq_W = SpatialForce(m, f)

@@ -12,7 +12,7 @@ import numpy as np
 import scipy.linalg
 
 from lomanip.dynamics import dcm, omega as lipm_omega, zmp_scale_offset_arrays
-from lomanip.layouts import unpack_hand_wrenches
+from lomanip.layouts import pack_hand_wrenches, unpack_hand_wrenches
 from lomanip.systems.block import Block
 
 
@@ -73,6 +73,4 @@ class HandWrenchSource(Block):
         self.declare(outputs={"hand_wrenches": 18}, depends=("time",), views={"outputs": "array"})
 
     def calc(self, context, u, x, y):
-        p, n, f = self._fn(context.get_time())
-        v = y.hand_wrenches.reshape(2, 9)
-        v[:, 0:3], v[:, 3:6], v[:, 6:9] = p, n, f
+        y.hand_wrenches = pack_hand_wrenches(*self._fn(context.get_time()))

@@ -59,8 +59,13 @@ class ReferenceGenerator(Block):
         outputs = {name: width * (n_h + 1) for name, (_, width) in self._horizons.items()}
         outputs |= {name: c.shape[1] for name, c in columns.items()}
         self.declare(outputs=outputs, depends=("time",), views={"outputs": "array"})
-        lay = self.output_layout
-        self._now_span = slice(lay["zmp_ref"].start, lay[next(reversed(columns))].stop)
+        # the table's columns are the outputs after the horizons, in order: one row copy writes every "now" signal
+        lay, start = self.output_layout, self.output_layout["zmp_ref"].start
+        column = 0
+        for name, c in columns.items():
+            assert lay[name] == slice(start + column, start + column + c.shape[1]), name
+            column += c.shape[1]
+        self._now_span = slice(start, start + column)
 
     def calc(self, context, u, x, y):
         k = self.plan.index(context.get_time())

@@ -19,11 +19,10 @@ class ForceTorqueSensor(Block):
     def __init__(self, plant, joints: dict):
         """``joints``: sensor name -> weld Joint of ``plant`` whose child link is the sensor link."""
         super().__init__()
-        self._reactions = self.DeclareAbstractInputPort(
-            "reaction_forces", plant.get_reaction_forces_output_port().Allocate()
-        )
         self._sensors = [(name, int(joint.index())) for name, joint in joints.items()]
-        self.declare(outputs={name: 6 for name in joints}, depends=("inputs",), views={"outputs": "array"})
+        self.declare(outputs={name: 6 for name in joints}, depends=("inputs",), views={"outputs": "array"},
+                     abstract_inputs={"reaction_forces": plant.get_reaction_forces_output_port().Allocate()})
+        self._reactions = self.abstract_inputs["reaction_forces"]
 
     def calc(self, context, u, x, y):
         reactions = self._reactions.Eval(context)

@@ -21,7 +21,12 @@ an excitation for identifying the ZMP lag; connect zero otherwise).
 Output ports: ``com_target`` c'^d 3, ``com_vel_target`` dc'^d 3, ``dcm_target`` xi'^d 2, ``dcm_error`` xi_bar' 2,
 ``dcm_error_integral`` 2, ``zmp_command`` z^c 2, ``com_acc_command`` ddc^c 3, ``net_wrench`` 6 (moment about the
 world origin, force), ``gamma_measured`` 2, ``kappa_measured`` 1, ``gamma_error`` 2, ``gamma_error_low`` 2,
-``gamma_error_high`` 2, ``gamma_error_high_rate`` 2, ``hand_wrenches_filtered`` 18.
+``gamma_error_high`` 2, ``gamma_error_high_rate`` 2, ``gamma_error_low_unclamped`` 2 (the split's filter state),
+``hand_wrenches_filtered`` 18.
+
+Parameters: ``st`` (its gains, filter periods and switches; not its ``zmp_lag_rho``, whose 0 means "the robot
+model's" in a scenario), the controller period, the mass the controller plans with, omega, and ``zmp_lag_rho``: rho
+of (15) [rad/s], the resolved scenario's.
 """
 
 from __future__ import annotations
@@ -55,7 +60,7 @@ class ForceErrorFilter(Block):
         self._mass, self._limit = mass, limit
         self._a = dc.low_pass_gain(dt, split_period)
         self.declare(inputs={"hand_wrenches": 18, "gamma_desired": 2, "kappa_desired": 1, "zmp_desired": 2},
-                     outputs=self.OUTPUTS, state={"low": 2}, period=dt)
+                     outputs=self.OUTPUTS, state={"low": 2}, period=dt, update_reads=())
 
     def update(self, context, u, x, x_next):
         x_next.low = self.outputs_of(context).gamma_error_low_unclamped
@@ -96,7 +101,7 @@ class DcmFeedback(Block):
                              "kappa_desired": 1, "gamma_desired": 2, "com": 3, "com_vel": 3, "zmp": 2,
                              "gamma_error": 2, "gamma_error_low": 2, "gamma_error_high": 2,
                              "gamma_error_high_rate": 2, "zmp_command_offset": 2},
-                     outputs=self.OUTPUTS, state={"integral": 2}, period=dt)
+                     outputs=self.OUTPUTS, state={"integral": 2}, period=dt, update_reads=("state",))
 
     def update(self, context, u, x, x_next):
         st = self.st

@@ -10,6 +10,7 @@ import numpy as np
 from lomanip.config.controller import DT_MAX, DT_MIN
 from lomanip.config.paths import MODELS_DIR
 from lomanip.config.schema import Section, join, mapping, model_name, num, require, rows, sections, vector
+from lomanip.layouts import FEET, HANDS
 
 
 @dataclass
@@ -149,6 +150,6 @@ class RobotModel(Section):
         require(bool(self.torso), join(path, "torso"), "must name the link whose orientation the IK holds upright")
         require(bool(self.solve_joints), join(path, "solve_joints"),
                 "must name (parts of) the joints the IK solves for the nominal posture: the legs'")
-        for key in ("feet", "hands"):
-            require(set(getattr(self, key)) == {"left", "right"}, join(path, key), "must name 'left' and 'right'",
+        for key, limbs in (("feet", FEET), ("hands", HANDS)):
+            require(set(getattr(self, key)) == set(limbs), join(path, key), f"must name {' and '.join(map(repr, limbs))}",
                     sorted(getattr(self, key)))

@@ -90,7 +90,7 @@ def resolve(cfg: ScenarioConfig) -> ScenarioConfig:
     out = copy.deepcopy(cfg)
     _release(out)
     name = out.robot.name or DEFAULT_ROBOT
-    layer = robot_layer(_robot_model(name), name, out.controller.period)
+    layer = robot_layer(scenario_robot(out), name, out.controller.period)
     taken = []
     for path, unset in ROBOT_FIELDS.items():
         section, field = _section(out, path)

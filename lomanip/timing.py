@@ -1,10 +1,10 @@
 """Per-block timing of a closed loop: exclusive wall time of each block's Python callbacks, per controller tick.
 
 Every Python callback that runs a block is one of ``lomanip.systems.block.Block``'s dispatchers (its outputs, its
-state update, an abstract output), looked up at each call, so these tools need no list of blocks: they wrap the
-dispatchers while active (around the simulation; blocks made before or after alike) and name each call by its
-system's path in the diagram, as ``lomanip.diagram`` names the blocks: ``ik``, ``st.force_error``, a user's block by
-its name.
+state update, an abstract output), so these tools need no list of blocks: they wrap the dispatchers while active,
+which must be while the blocks are made (a block binds its dispatchers then: build the diagram inside the ``with``),
+and name each call by its system's path in the diagram, as ``lomanip.diagram`` names the blocks: ``ik``,
+``st.force_error``, a user's block by its name.
 
 ``BlockTimer`` attributes each call's exclusive time (nested evaluations of upstream blocks are subtracted from the
 caller) to the tick floor(t / dt) and to its block. ``ReplayCallbacks`` makes each callback compute once and then
@@ -22,8 +22,6 @@ import numpy as np
 
 from lomanip.systems.block import Block
 
-DISPATCHERS = ("_calc_cb", "_update_cb", "_abstract_cb")  # Block's: every Python callback of every block
-
 
 def block_name(system) -> str:
     """A system's block name from its path in the diagram: the names below the root, a block's face (the Diagram
@@ -34,45 +32,40 @@ def block_name(system) -> str:
 
 
 class _Patched:
-    """Replaces Block's dispatchers by ``self._wrap(fn)`` while active (before the diagram is built)."""
+    """While active, every block made has its dispatchers wrapped by ``self._wrap(block, kind, fn)``
+    (``Block.wrap_dispatcher``)."""
 
     def __init__(self):
-        self._saved: list[tuple[str, object]] = []
+        self._saved = None
 
     def __enter__(self):
-        for name in DISPATCHERS:
-            fn = Block.__dict__[name]
-            self._saved.append((name, fn))
-            setattr(Block, name, self._wrap(fn))
+        self._saved = Block.wrap_dispatcher
+        Block.wrap_dispatcher = self._wrap
         return self
 
     def __exit__(self, *exc):
-        for name, fn in reversed(self._saved):
-            setattr(Block, name, fn)
-        self._saved.clear()
+        Block.wrap_dispatcher = self._saved
 
 
 class ReplayCallbacks(_Patched):
-    """Each block callback computes once per system and output, then replays that result."""
+    """Each block callback computes once, then replays that result (an update keeps the state as it is)."""
 
-    def _wrap(self, fn):
-        done: dict = {}
+    def _wrap(self, block, kind: str, fn):
+        done = []
 
-        def replay(obj, context, *args):
-            if fn.__name__ == "_update_cb":  # an update event: the state keeps its value
-                if id(obj) not in done:
-                    done[id(obj)] = fn(obj, context, *args)
+        def replay(context, out):
+            if kind == "update":  # an update event: the state keeps its value
+                if not done:
+                    done.append(fn(context, out))
                 return None
-            out = args[-1]  # (output) or, for an abstract port, (name, value)
-            key = (id(obj), *args[:-1])
-            if key not in done:
-                fn(obj, context, *args)
+            if not done:
+                fn(context, out)
                 value = out.get_value()
-                done[key] = value.copy() if hasattr(value, "copy") else value
-            elif fn.__name__ == "_abstract_cb":
-                out.set_value(done[key])
+                done.append(value.copy() if hasattr(value, "copy") else value)
+            elif kind.startswith("abstract"):
+                out.set_value(done[0])
             else:
-                out.get_mutable_value()[:] = done[key]
+                out.get_mutable_value()[:] = done[0]
             return None
 
         return replay
@@ -87,23 +80,23 @@ class BlockTimer(_Patched):
         self._systems: dict[int, object] = {}
         self._stack: list[float] = []
 
-    def _wrap(self, fn):
-        timer = self
+    def _wrap(self, block, kind: str, fn):
+        timer, key = self, id(block)
+        self._systems[key] = block
 
-        def wrapped(obj, context, *args, **kwargs):
+        def wrapped(context, out):
             timer._stack.append(0.0)
             t0 = time.perf_counter()
             try:
-                return fn(obj, context, *args, **kwargs)
+                return fn(context, out)
             finally:
                 elapsed = time.perf_counter() - t0
                 child = timer._stack.pop()
                 if timer._stack:
                     timer._stack[-1] += elapsed
                 tick = int(context.get_time() / timer.dt + 1e-6)
-                timer.samples[id(obj)][tick] += elapsed - child
-                timer.calls[id(obj)] += 1
-                timer._systems.setdefault(id(obj), obj)
+                timer.samples[key][tick] += elapsed - child
+                timer.calls[key] += 1
 
         return wrapped
 

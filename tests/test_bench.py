@@ -77,17 +77,16 @@ def test_the_framework_floor_replays_each_blocks_first_result(tmp_path):
     """--floor: the closed loop with every block callback replaying its first result is cheaper than the real one
     and no cheaper than the plant alone; the callbacks are restored afterwards."""
     from lomanip.systems.block import Block
-    from lomanip.timing import DISPATCHERS, ReplayCallbacks
+    from lomanip.timing import ReplayCallbacks
 
-    before = {name: Block.__dict__[name] for name in DISPATCHERS}
     out = tmp_path / "bench.json"
     assert bench.main(["--duration", "1.0", "--repeats", "1", "--floor", "--json", str(out)]) == 0
     res = json.loads(out.read_text())
     assert res["floor_rtf"] == pytest.approx(1.0 / res["floor_walls_s"][0], rel=1e-12)
     assert 1.0 < res["floor_over_plant_wall_ratio"] < res["closed_over_plant_wall_ratio"]
-    assert {name: Block.__dict__[name] for name in DISPATCHERS} == before
+    assert Block.wrap_dispatcher is None  # the blocks made after it are not wrapped
     with ReplayCallbacks():
         loop = build_closed_loop(load_scenario(resolve_scenario_path("step_in_place")))
         _, info = loop.simulate(0.5)
     assert not info["fell"]  # holding its first commands, the robot stands
-    assert {name: Block.__dict__[name] for name in DISPATCHERS} == before
+    assert Block.wrap_dispatcher is None

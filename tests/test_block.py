@@ -98,7 +98,7 @@ def test_views_name_every_signal_and_refuse_a_wrong_size():
     with pytest.raises(ValueError, match=r"T\.b: 2 values for a signal of size 3"):
         floats.b = (1.0, 2.0)
     arr = np.zeros(4)
-    view = view_classes("T", "outputs", layout)["array"](arr)
+    view = view_classes("T", "outputs", layout)["array"]((arr,))
     view.b = [4.0, 5.0, 6.0]
     view.a = [7.0]
     np.testing.assert_array_equal(arr, [7.0, 4.0, 5.0, 6.0])
@@ -125,17 +125,18 @@ class Forgetful(Block):
 
 
 @pytest.mark.parametrize("views", ["floats", "array"])
-def test_an_output_a_block_forgets_to_write_is_nan_and_a_contract_without_its_callback_is_refused(views):
+def test_an_output_a_block_forgets_to_write_is_an_error_and_a_contract_without_its_callback_is_refused(views):
     block = Forgetful(views)
     ctx = block.CreateDefaultContext()
-    assert block.GetOutputPort("a").Eval(ctx)[0] == 1.0 and np.isnan(block.GetOutputPort("b").Eval(ctx)).all()
+    with pytest.raises(ValueError, match=r"Forgetful: its calc left the outputs \['b'\] unwritten"):
+        block.GetOutputPort("a").Eval(ctx)
 
     class NoCalc(Block):
         def __init__(self):
             super().__init__()
             self.declare(outputs={"a": 1})
 
-    with pytest.raises(TypeError, match="NoCalc: a block with outputs needs calc"):
+    with pytest.raises(TypeError, match=r"NoCalc: its contract needs \['calc'\]"):
         NoCalc()
 
 

@@ -39,8 +39,8 @@ def runs():
     cfg = load_resolved("step_in_place", duration=1.2)
     dt = cfg.controller.period
     plain_log, _ = build_closed_loop(cfg).simulate()
-    loop = build_closed_loop(cfg, [BlockSpec("zmp_lp", ZmpLowPass(dt, PERIOD), {"zmp": "est.zmp"})])
-    with BlockTimer(dt) as timer:  # around the simulation: it wraps every block's callbacks, made before or after
+    with BlockTimer(dt) as timer:  # while the blocks are made: they bind its wrapped callbacks
+        loop = build_closed_loop(cfg, [BlockSpec("zmp_lp", ZmpLowPass(dt, PERIOD), {"zmp": "est.zmp"})])
         log, info = loop.simulate()
     return cfg, plain_log, log, info, timer, loop
 

@@ -16,8 +16,8 @@ from lomanip.systems.block import as_block
 from lomanip.systems.logger import TickLogger
 
 
-# names the builders give systems that are not blocks (or name signals of: "plant.robot_state")
-RESERVED_NAMES = ("plant", "scene_graph", "logger", "log_signals", "applied_forces")
+# names the builders give systems they add after the blocks (those added before are found in the builder)
+RESERVED_NAMES = ("logger", "log_signals", "applied_forces")
 
 
 @dataclass
@@ -50,9 +50,9 @@ class Blocks:
         self._wires: dict[tuple[str, str], object] = {}
 
     def add(self, name: str, system, inputs: dict | None = None):
-        if not name or "." in name or name in RESERVED_NAMES:
-            raise ValueError(f"a block's name must be non-empty, without '.', and none of {list(RESERVED_NAMES)}; "
-                             f"got {name!r}")
+        if not name or "." in name or name in RESERVED_NAMES or self.builder.HasSubsystemNamed(name):
+            raise ValueError(f"a block's name must be non-empty, without '.', and not a system's of the diagram "
+                             f"({list(RESERVED_NAMES)}, the plant's, ...); got {name!r}")
         if name in self.faces:
             raise ValueError(f"a block named {name!r} is in the diagram already")
         face = as_block(name, system)

@@ -9,6 +9,8 @@ A block is a LeafSystem that declares, in its constructor, with ``self.declare(.
   ``outputs`` (``as_block`` slices it with a C++ Demultiplexer into named ports, so a tick pays one Python callback per
   block; each is also a named port of the LeafSystem, for evaluating the block alone); with one, that port is the
   output itself, under its name;
+- ``groups``: further outputs, {group: {name: size}}, each group computed apart by ``calc_<group>`` into a bundle
+  port named by the group (large signals with few readers: a Demultiplexer copies its whole bundle per signal);
 - ``state``: its named discrete state groups, {name: initial values}, one discrete state vector updated every
   ``period`` (a periodic discrete update at t = 0, period, ...);
 - ``depends``: what the outputs are computed from (``"inputs"``, ``"state"``, ``"time"``): their cache's
@@ -28,20 +30,24 @@ A view is a list of Python floats (``views="floats"``, the default: a tick's few
 less as floats than as numpy calls) or a numpy vector (``"array"``: large vectors, matrix products, Drake calls;
 ``view.array`` is the whole vector), chosen per part: ``views={"inputs": "array"}``. A signal of size 1 reads as a
 number, any other as a list (or plain numpy) slice; writing one takes a sequence of its size or a number (the whole
-signal), anything else raises naming it. A list view's slice is a copy: write a signal whole (``y.com = (x, y, z)``),
-not item by item. Outputs a ``calc`` leaves unwritten are NaN. ``self.outputs_of(context)`` views this tick's outputs, for
-an update that keeps part of them.
+signal). A list view's slice is a copy: write a signal whole (``y.com = (x, y, z)``), not item by item. A block's
+first tick writes through checked views: a signal written with the wrong size, or one its ``calc`` leaves unwritten,
+is an error naming it; the ticks after write by bare slice assignments. ``self.outputs_of(context)`` views this
+tick's outputs, for an update that keeps part of them.
 
-Every Python callback that runs a block in a diagram is one of the base's dispatchers (``_calc_cb``, ``_update_cb``,
-``_abstract_cb``; the named slice ports of a bundle, for evaluating a block alone, copy it), looked up at each call,
-so timing (``lomanip.timing``) and the replay of callbacks measure any block, a user's too, by the block's name (the
-system's path in the diagram). Abstract ports are declared with ``declare(abstract_inputs=..., abstract_outputs=...)``.
+Every Python callback that runs a block in a diagram is one of the base's dispatchers (an output group's, the state
+update's, an abstract output's; the named slice ports of a bundle, for evaluating a block alone, copy it), made when
+the block is, each with what it reads looked up once; ``Block.wrap_dispatcher`` wraps them as they are made, so timing
+(``lomanip.timing``) and the replay of callbacks, active while the blocks are made, measure any block, a user's too, by
+the block's name (the system's path in the diagram). Abstract ports are declared with
+``declare(abstract_inputs=..., abstract_outputs=...)``.
 """
 
 from __future__ import annotations
 
 import math
-from operator import itemgetter
+import itertools
+from operator import attrgetter, itemgetter
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
@@ -59,7 +65,7 @@ def layout_of(sizes: dict) -> dict[str, slice]:
     return out
 
 
-def _list_setter(name: str, sl: slice, owner: str):
+def _checked_list_setter(name: str, sl: slice, owner: str):
     n = sl.stop - sl.start
 
     def set_signal(self, value):
@@ -70,52 +76,117 @@ def _list_setter(name: str, sl: slice, owner: str):
             return
         if given != n:
             raise ValueError(f"{owner}.{name}: {given} values for a signal of size {n}")
-        self[sl] = value
+        self[sl] = value if n > 1 else [value[0]]
 
     return set_signal
 
 
-def _array_property(name: str, sl: slice, owner: str, doc: str) -> property:
+def _fast_list_setter(sl: slice):
+    if sl.stop - sl.start == 1:
+        i = sl.start
+
+        def set_one(self, value):
+            self[i] = value
+
+        return set_one
+
+    def set_many(self, value):
+        self[sl] = value
+
+    return set_many
+
+
+def _array_property(name: str, sl: slice, owner: str, doc: str, checked: bool) -> property:
     key = sl.start if sl.stop - sl.start == 1 else sl
     n = sl.stop - sl.start
 
     def get(self):
-        return self.array[key]
+        return self[0][key]
 
-    def set_(self, value):
+    def set_fast(self, value):
+        self[0][sl] = value
+
+    def set_checked(self, value):
         try:
-            self.array[sl] = value  # a number (the whole signal), or a sequence of its size
+            self[0][sl] = value  # a number (the whole signal), or a sequence of its size
         except ValueError:
             raise ValueError(f"{owner}.{name}: {np.shape(value)} values for a signal of size {n}") from None
 
-    return property(get, set_, doc=doc)
+    return property(get, set_checked if checked else set_fast, doc=doc)
 
 
-class ArrayView:
+class ArrayView(list):
     """A named view of a numpy vector: each signal an attribute (a view of its slice, or a number for size 1);
-    ``array`` is the whole vector."""
+    ``array`` is the whole vector (the view is the one-item list that holds it: made at C speed)."""
 
-    __slots__ = ("array",)
-
-    def __init__(self, array):
-        self.array = array
+    __slots__ = ()
+    array = property(itemgetter(0), doc="the whole vector")
 
 
-def view_classes(owner: str, part: str, layout: dict[str, slice]) -> dict[str, type]:
+def view_classes(owner: str, part: str, layout: dict[str, slice], checked: bool = True) -> dict[str, type]:
     """The view types of one part of a block's contract: {"floats": a list subclass (reading a signal is a C-level
     item lookup: a float or a list slice), "array": an ``ArrayView`` (a plain numpy slice)}, one property per
-    signal."""
+    signal. ``checked``: writing a signal checks its size and names it (a block's first tick); otherwise it is a
+    bare slice assignment (the ticks after)."""
     floats, arrays = {}, {}
     for name, sl in layout.items():
         if hasattr(list, name) or hasattr(ArrayView, name):
             raise ValueError(f"{owner}: the {part} signal name {name!r} is taken by the view's own attributes")
         doc = f"{owner} {part} {name!r} [{sl.start}:{sl.stop}]"
         get = itemgetter(sl.start) if sl.stop - sl.start == 1 else itemgetter(sl)
-        floats[name] = property(get, _list_setter(name, sl, owner), doc=doc)
-        arrays[name] = _array_property(name, sl, owner, doc)
+        floats[name] = property(get, _checked_list_setter(name, sl, owner) if checked else _fast_list_setter(sl),
+                                doc=doc)
+        arrays[name] = _array_property(name, sl, owner, doc, checked)
     title = "".join(p.capitalize() for p in f"{owner}_{part}".split("_"))
     return {"floats": type(f"{title}Floats", (list,), {"__slots__": (), **floats}),
             "array": type(f"{title}Array", (ArrayView,), {"__slots__": (), **arrays})}
+
+
+def output_namespace(owner: str, part: str, layout: dict[str, slice]):
+    """(class, assemble) of a float output group: an instance takes each signal as an attribute (a C-level slot
+    write; a size-1 signal's a number), ``assemble(ns)`` gives the group's values in order, or raises naming a
+    signal left unwritten or written with the wrong size."""
+    slots, props = [], {}
+    for name, sl in layout.items():
+        if sl.stop - sl.start == 1:  # kept as a 1-tuple, so that every slot is a sequence to chain
+            slots.append(f"_{name}")
+            props[name] = property(lambda self, n=f"_{name}": getattr(self, n)[0],
+                                   lambda self, v, n=f"_{name}": object.__setattr__(self, n, (v,)))
+        else:
+            slots.append(name)
+    title = "".join(p.capitalize() for p in f"{owner}_{part}".split("_"))
+    cls = type(f"{title}Outputs", (), {"__slots__": tuple(slots), **props})
+    get = attrgetter(*slots) if len(slots) > 1 else (lambda ns, a=attrgetter(slots[0]): (a(ns),))
+    chain = itertools.chain.from_iterable
+    size = layout[next(reversed(layout))].stop if layout else 0
+
+    def diagnose(ns) -> str:
+        unwritten = [name for name, slot in zip(layout, slots) if not hasattr(ns, slot)]
+        if unwritten:
+            return f"{owner}: its calc left the outputs {unwritten} unwritten"
+        wrong = [f"{name} ({len(getattr(ns, slot))} values for {sl.stop - sl.start})"
+                 for (name, sl), slot in zip(layout.items(), slots)
+                 if len(getattr(ns, slot)) != sl.stop - sl.start]
+        return f"{owner}: outputs written with the wrong size: {wrong or 'values that are not numbers'}"
+
+    def assemble(ns) -> list:
+        try:
+            values = list(chain(get(ns)))
+        except (AttributeError, TypeError):
+            raise ValueError(diagnose(ns)) from None
+        if len(values) != size:
+            raise ValueError(diagnose(ns))
+        return values
+
+    return cls, assemble
+
+
+def _unwritten(values, layout: dict[str, slice]) -> list[str]:
+    """The signals of ``layout`` that still hold NaN in ``values``."""
+    return [name for name, sl in layout.items() if any(v != v for v in values[sl])]
+
+
+MAIN = "outputs"  # the name of a block's main output group (its bundle port when it has several signals)
 
 
 class Block(LeafSystem):
@@ -126,50 +197,83 @@ class Block(LeafSystem):
 
     def declare(self, inputs: dict | None = None, outputs: dict | None = None, state: dict | None = None,
                 period: float | None = None, depends=("inputs", "state"), update_reads=("inputs", "state"),
-                views: dict | None = None, abstract_inputs: dict | None = None,
+                views: dict | None = None, groups: dict | None = None, abstract_inputs: dict | None = None,
                 abstract_outputs: dict | None = None) -> None:
         """Declare the block's ports, state and update (see the module docstring). ``state``: {name: its initial
         values (a sequence), or an int: that many zeros}. ``update_reads``: what ``update`` sees (``"inputs"``,
-        ``"state"``; an update that keeps this tick's outputs reads ``self.outputs_of`` and needs neither).
-        ``abstract_inputs``: {name: a model value} (read with ``self.abstract_inputs[name].Eval(context)``);
-        ``abstract_outputs``: {name: a function making a model value}, filled by ``calc_abstract(context, name,
-        value)``, computed from what ``depends`` names."""
+        ``"state"``; an update that keeps this tick's outputs reads ``self.outputs_of`` and needs no inputs).
+        ``groups``: {group: {name: size}}, outputs computed apart from the main ones, each by ``calc_<group>(context,
+        u, x, y)`` into a bundle of its own (outputs of different sizes and consumers: a face's Demultiplexer copies
+        its whole bundle for each signal it hands out). ``abstract_inputs``: {name: a model value} (read with
+        ``self.abstract_inputs[name].Eval(context)``); ``abstract_outputs``: {name: a function making a model
+        value}, filled by ``calc_abstract(context, name, value)``. Every output is computed from what ``depends``
+        names."""
         owner = type(self).__name__
         views = {"inputs": "floats", "state": "floats", "outputs": "floats", **(views or {})}
-        bad = {k: v for k, v in views.items() if v not in VIEWS or k not in ("inputs", "state", "outputs")}
-        if bad:
-            raise ValueError(f"{owner}: views must map inputs/state/outputs to one of {VIEWS}, got {bad}")
-        unknown = [d for d in (*depends, *update_reads) if d not in ("inputs", "state", "time")]
-        if unknown:
-            raise ValueError(f"{owner}: depends and update_reads name 'inputs', 'state' or 'time', got {unknown}")
-        self._floats = {part: views[part] == "floats" for part in ("inputs", "state", "outputs")}
         initial = {k: np.zeros(v) if isinstance(v, int) else np.asarray(v, dtype=float).ravel()
                    for k, v in (state or {}).items()}
-        empty = [k for k, v in initial.items() if v.size == 0]
-        if empty:
-            raise ValueError(f"{owner}: state groups {empty} are empty (give a size >= 1 or initial values)")
-        if (outputs and type(self).calc is Block.calc) or (initial and type(self).update is Block.update) or (
-                abstract_outputs and type(self).calc_abstract is Block.calc_abstract):
-            raise TypeError(f"{owner}: a block with outputs needs calc, with state update, with abstract outputs "
-                            "calc_abstract")
-        if period is not None and not initial:
-            raise ValueError(f"{owner}: a period is the period of a state's update: this block has no state")
+        self.output_groups = {group: {k: int(n) for k, n in sizes.items()}
+                              for group, sizes in {MAIN: outputs or {}, **(groups or {})}.items() if sizes}
+        self._check_contract(owner, views, (*depends, *update_reads), initial, period, bool(abstract_outputs))
         self.input_sizes = {k: int(n) for k, n in (inputs or {}).items()}
-        self.output_sizes = {k: int(n) for k, n in (outputs or {}).items()}
+        self.output_sizes = {n: size for sizes in self.output_groups.values() for n, size in sizes.items()}
         self.state_sizes = {k: v.size for k, v in initial.items()}
         self.input_layout = layout_of(self.input_sizes)
-        self.output_layout = layout_of(self.output_sizes)
+        self.output_layouts = {group: layout_of(sizes) for group, sizes in self.output_groups.items()}
         self.state_layout = layout_of(self.state_sizes)
-        self._U = view_classes(owner, "inputs", self.input_layout)[views["inputs"]]
-        self._Y = view_classes(owner, "outputs", self.output_layout)[views["outputs"]]
-        self._X = view_classes(owner, "state", self.state_layout)[views["state"]]
-        self._blank_outputs = [math.nan] * sum(self.output_sizes.values())
-        # calc (update) sees only what it depends on (reads): an input evaluated needlessly pulls upstream blocks
-        self._calc_reads = {part: part in depends for part in ("inputs", "state")}
-        self._update_reads_inputs = "inputs" in update_reads
+        self._make_views(owner, views, bool(initial))
+        # calc (update) sees only what it depends on (reads): an input evaluated needlessly pulls upstream blocks (a
+        # block with abstract inputs alone reads them itself)
+        self._calc_u = "inputs" in depends and bool(self.input_sizes)
+        self._calc_x = "state" in depends and bool(initial)
+        self._update_u = "inputs" in update_reads and bool(self.input_sizes)
         self._declare_input_ports(abstract_inputs or {})
         self._declare_state(initial, period, owner)
         self._declare_outputs(depends, abstract_outputs or {})
+
+    def _check_contract(self, owner: str, views: dict, reads, initial: dict, period, abstract_outputs: bool) -> None:
+        """Refuse a contract that cannot run: unknown views or dependencies, empty state groups, a callback it
+        needs and lacks, a period without state, a signal in two output groups."""
+        bad = {k: v for k, v in views.items() if v not in VIEWS or k not in ("inputs", "state", "outputs")}
+        if bad:
+            raise ValueError(f"{owner}: views must map inputs/state/outputs to one of {VIEWS}, got {bad}")
+        unknown = [d for d in reads if d not in ("inputs", "state", "time")]
+        if unknown:
+            raise ValueError(f"{owner}: depends and update_reads name 'inputs', 'state' or 'time', got {unknown}")
+        empty = [k for k, v in initial.items() if v.size == 0]
+        if empty:
+            raise ValueError(f"{owner}: state groups {empty} are empty (give a size >= 1 or initial values)")
+        missing = [("calc" if g == MAIN else f"calc_{g}") for g in self.output_groups
+                   if getattr(type(self), "calc" if g == MAIN else f"calc_{g}", Block.calc) is Block.calc]
+        missing += ["update"] if initial and type(self).update is Block.update else []
+        missing += ["calc_abstract"] if abstract_outputs and type(self).calc_abstract is Block.calc_abstract else []
+        if missing:
+            raise TypeError(f"{owner}: its contract needs {missing}")
+        if period is not None and not initial:
+            raise ValueError(f"{owner}: a period is the period of a state's update: this block has no state")
+        names = [n for sizes in self.output_groups.values() for n in sizes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{owner}: an output signal is in two groups: {names}")
+
+    def _make_views(self, owner: str, views: dict, has_state: bool) -> None:
+        """The view types of the inputs, the state and each output group: a block's first tick writes through
+        checked ones (sizes, names, every signal written), the ticks after through bare slice assignments."""
+        u_kind, x_kind, y_kind = views["inputs"], views["state"], views["outputs"]
+        self._U = view_classes(owner, "inputs", self.input_layout, checked=False)[u_kind]
+        self._X = view_classes(owner, "state", self.state_layout, checked=False)[x_kind]
+        self._X_checked = view_classes(owner, "state", self.state_layout)[x_kind]
+        self._groups = {}  # group -> (its calc, the view a calc writes (array) or reads back (floats), its blank)
+        self._namespaces = {}  # float groups: group -> (the namespace a calc writes, its assembly)
+        for group, layout in self.output_layouts.items():
+            calc = getattr(self, "calc" if group == MAIN else f"calc_{group}")
+            self._groups[group] = (calc, view_classes(owner, group, layout, checked=False)[y_kind],
+                                   [math.nan] * sum(self.output_groups[group].values()))
+            if y_kind == "floats":
+                self._namespaces[group] = output_namespace(owner, group, layout)
+        # a float group's namespace checks every tick; an array group's first tick and the first update go through
+        # checked views
+        self._first = (set() if y_kind == "floats" else set(self.output_groups)) | ({"update"} if has_state else set())
+        self._u_floats, self._x_floats, self._y_floats = (k == "floats" for k in (u_kind, x_kind, y_kind))
 
     def _declare_input_ports(self, abstract: dict) -> None:
         """One vector input port (its signal's, or the multiplexed ``inputs``) and the abstract ones."""
@@ -188,11 +292,12 @@ class Block(LeafSystem):
             if period is None or not period > 0.0:
                 raise ValueError(f"{owner}: a block with state needs a period > 0, got {period}")
             self._state_index = self.DeclareDiscreteState(BasicVector(np.concatenate(list(initial.values()))))
-            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, lambda c, s: self._update_cb(c, s))
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._dispatcher("update", self._update_dispatcher()))
 
     def _declare_outputs(self, depends, abstract: dict) -> None:
-        """One vector output port (its signal's, or the bundle ``outputs`` with a named slice port per signal, for
-        evaluating the block alone) and the abstract ones, computed from what ``depends`` names."""
+        """Per output group one vector output port (its signal's, or the group's bundle, named by the group, with a
+        named slice port per signal for evaluating the block alone) and the abstract ones, computed from what
+        ``depends`` names."""
         tickets = set()
         if "inputs" in depends:
             tickets.add(self.all_input_ports_ticket())
@@ -201,26 +306,36 @@ class Block(LeafSystem):
         if "time" in depends:
             tickets.add(self.time_ticket())
         tickets = tickets or {self.nothing_ticket()}  # outputs that depend on nothing: constants
-        # the dispatchers are looked up at each call (timing may wrap them after the block is made)
-        self._bundle = None
-        if len(self.output_sizes) == 1:
-            (name, n), = self.output_sizes.items()
-            self._bundle = self.DeclareVectorOutputPort(name, n, lambda c, o: self._calc_cb(c, o),
-                                                        prerequisites_of_calc=tickets)
-        elif self.output_sizes:
-            self._bundle = self.DeclareVectorOutputPort("outputs", len(self._blank_outputs),
-                                                        lambda c, o: self._calc_cb(c, o), prerequisites_of_calc=tickets)
-            bundle = {self._bundle.cache_entry().ticket()}
-            for name, sl in self.output_layout.items():
-                self.DeclareVectorOutputPort(name, sl.stop - sl.start, self._slice_calc(sl),
-                                             prerequisites_of_calc=bundle)
+        self._bundles = {}
+        for group, layout in self.output_layouts.items():
+            size = sum(self.output_groups[group].values())
+            port_name = next(iter(layout)) if len(layout) == 1 else group
+            calc = self._dispatcher(f"calc {group}", self._calc_dispatcher(group))
+            port = self.DeclareVectorOutputPort(port_name, size, calc, prerequisites_of_calc=tickets)
+            self._bundles[group] = port
+            if len(layout) > 1:
+                bundle = {port.cache_entry().ticket()}
+                for name, sl in layout.items():
+                    self.DeclareVectorOutputPort(name, sl.stop - sl.start, self._slice_calc(port, sl),
+                                                 prerequisites_of_calc=bundle)
         for name, alloc in abstract.items():
-            self.DeclareAbstractOutputPort(name, alloc, lambda c, v, name=name: self._abstract_cb(c, name, v),
-                                           prerequisites_of_calc=tickets)
+            calc = self._dispatcher(f"abstract {name}", self._abstract_dispatcher(name))
+            self.DeclareAbstractOutputPort(name, alloc, calc, prerequisites_of_calc=tickets)
+
+    def span(self, layout: dict[str, slice], first: str, last: str) -> slice:
+        """The slice from signal ``first`` to signal ``last`` of ``layout`` (``self.input_layout``, a group's
+        ``self.output_layouts[group]``, ``self.state_layout``), which must follow one another: one array operation
+        for several signals laid out together (the left and right foot's, say)."""
+        names = list(layout)
+        inside = names[names.index(first) : names.index(last) + 1]
+        if not inside or any(layout[a].stop != layout[b].start for a, b in zip(inside, inside[1:])):
+            raise ValueError(f"{type(self).__name__}: the signals {first!r} to {last!r} are not laid out together")
+        return slice(layout[first].start, layout[last].stop)
 
     # ------------------------------------------------------------------ what the subclasses override
     def calc(self, context, u, x, y) -> None:
-        """Fill the outputs ``y`` from the inputs ``u`` and the state ``x``."""
+        """Fill the outputs ``y`` from the inputs ``u`` and the state ``x`` (``calc_<group>`` likewise for another
+        output group's)."""
         raise NotImplementedError(f"{type(self).__name__} declares outputs but no calc")
 
     def update(self, context, u, x, x_next) -> None:
@@ -237,54 +352,118 @@ class Block(LeafSystem):
         if self._input_port is None:
             return None
         v = self._input_port.Eval(context)
-        return self._U(v.tolist()) if self._floats["inputs"] else self._U(v)
+        return self._U(v.tolist()) if self._u_floats else self._U((v,))
 
     def state_view(self, context):
         """The state of ``context`` as the block's state view (None for a block without state)."""
         if self._state_index is None:
             return None
         v = context.get_discrete_state(self._state_index).get_value()
-        return self._X(v.tolist()) if self._floats["state"] else self._X(v)
+        return self._X(v.tolist()) if self._x_floats else self._X((v,))
 
-    def outputs_of(self, context):
-        """This tick's outputs (evaluated, cached) as the block's output view."""
-        v = self._bundle.Eval(context)
-        return self._Y(v.tolist()) if self._floats["outputs"] else self._Y(v)
+    def outputs_of(self, context, group: str = MAIN):
+        """This tick's outputs of ``group`` (evaluated, cached) as the block's output view."""
+        v = self._bundles[group].Eval(context)
+        Y = self._groups[group][1]
+        return Y(v.tolist()) if self._y_floats else Y((v,))
 
     # ------------------------------------------------------------------ the dispatchers Drake calls
-    def _calc_cb(self, context, output) -> None:
-        reads = self._calc_reads
-        u = self.input_view(context) if reads["inputs"] else None
-        x = self.state_view(context) if reads["state"] else None
-        if self._floats["outputs"]:
-            y = self._Y(self._blank_outputs)
-            self.calc(context, u, x, y)
-            output.get_mutable_value()[:] = y
-        else:
-            out = output.get_mutable_value()
-            out[:] = math.nan
-            self.calc(context, u, x, self._Y(out))
+    # ``wrap_dispatcher``: None, or a function (block, kind, dispatcher) -> the dispatcher Drake is given, applied when
+    # a block is made (lomanip.timing sets it while it measures)
+    wrap_dispatcher = None
 
-    def _update_cb(self, context, discrete_state) -> None:
-        x = self.state_view(context)
-        u = self.input_view(context) if self._update_reads_inputs else None
-        target = discrete_state.get_mutable_vector(self._state_index).get_mutable_value()
-        if self._floats["state"]:
-            x_next = self._X(x)
-            self.update(context, u, x, x_next)
-            target[:] = x_next
-        else:
-            target[:] = x.array
-            self.update(context, u, x, self._X(target))
+    def _dispatcher(self, kind: str, fn):
+        hook = Block.wrap_dispatcher
+        return fn if hook is None else hook(self, kind, fn)
 
-    def _abstract_cb(self, context, name: str, value) -> None:
-        self.calc_abstract(context, name, value)
+    def _calc_dispatcher(self, group: str):
+        """The callback of an output group: its views made with everything looked up once (a tick's hot path)."""
+        calc, Y, blank = self._groups[group]
+        port, U, X, index = self._input_port, self._U, self._X, self._state_index
+        read_u, read_x, u_floats, x_floats = self._calc_u, self._calc_x, self._u_floats, self._x_floats
+        first, checked = self._first, self._first_calc
 
-    def _slice_calc(self, sl: slice):
-        bundle = self._bundle
+        if self._y_floats:
+            Outputs, assemble = self._namespaces[group]
 
+            def calc_floats(context, output):
+                u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
+                if read_x:
+                    v = context.get_discrete_state(index).get_value()
+                    x = X(v.tolist()) if x_floats else X((v,))
+                else:
+                    x = None
+                y = Outputs()
+                calc(context, u, x, y)
+                output.get_mutable_value()[:] = assemble(y)
+
+            return calc_floats
+
+        def calc_array(context, output):
+            if group in first:
+                return checked(context, output, group)
+            u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
+            if read_x:
+                v = context.get_discrete_state(index).get_value()
+                x = X(v.tolist()) if x_floats else X((v,))
+            else:
+                x = None
+            calc(context, u, x, Y((output.get_mutable_value(),)))
+
+        return calc_array
+
+    def _abstract_dispatcher(self, name: str):
+        calc_abstract = self.calc_abstract
+
+        def abstract_cb(context, value):
+            calc_abstract(context, name, value)
+
+        return abstract_cb
+
+    def _first_calc(self, context, output, group: str) -> None:
+        """An array group's first calc, through checked views: every signal written, each with its size."""
+        calc = self._groups[group][0]
+        layout = self.output_layouts[group]
+        Y = view_classes(type(self).__name__, group, layout)["array"]
+        u = self.input_view(context) if self._calc_u else None
+        x = self.state_view(context) if self._calc_x else None
+        out = output.get_mutable_value()
+        out[:] = math.nan
+        calc(context, u, x, Y((out,)))
+        unwritten = _unwritten(out.tolist(), layout)
+        if unwritten:
+            raise ValueError(f"{type(self).__name__}: its calc left the outputs {unwritten} unwritten (or NaN)")
+        self._first.discard(group)
+
+    def _update_dispatcher(self):
+        """The callback of the state's update (see ``_calc_dispatcher``); its first tick through checked views."""
+        update, port, U, X, X_checked, index = self.update, self._input_port, self._U, self._X, self._X_checked, \
+            self._state_index
+        read_u, u_floats, x_floats, first = self._update_u, self._u_floats, self._x_floats, self._first
+
+        def update_cb(context, discrete_state):
+            Xn = X
+            if "update" in first:
+                Xn = X_checked
+                first.discard("update")
+            v = context.get_discrete_state(index).get_value()
+            u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
+            target = discrete_state.get_mutable_vector(index).get_mutable_value()
+            if x_floats:
+                x = X(v.tolist())
+                x_next = Xn(x)
+                update(context, u, x, x_next)
+                target[:] = x_next
+            else:
+                target[:] = v
+                update(context, u, X((v,)), Xn((target,)))
+
+        return update_cb
+
+    @staticmethod
+    def _slice_calc(port, sl: slice):
         def calc(context, output):
-            output.get_mutable_value()[:] = bundle.Eval(context)[sl]
+            output.get_mutable_value()[:] = port.Eval(context)[sl]
 
         return calc
 
@@ -296,21 +475,20 @@ def multiplexed_inputs(system) -> dict[str, slice]:
     return getattr(system, "input_layout", {}) if len(sizes) > 1 else {}
 
 
-def bundled_outputs(system) -> dict[str, slice]:
-    """The signals a system's ``outputs`` bundle carries ({} when it has none)."""
-    sizes = getattr(system, "output_sizes", {})
-    return getattr(system, "output_layout", {}) if len(sizes) > 1 else {}
+def bundled_outputs(system) -> dict[str, dict[str, slice]]:
+    """{bundle port: the signals it carries} of a system's output groups of several signals ({} when none)."""
+    return {group: layout for group, layout in getattr(system, "output_layouts", {}).items() if len(layout) > 1}
 
 
 def as_block(name: str, system):
     """``system`` as one named block of a diagram, its face: itself (named ``name``) when it has no multiplexed
     inputs and no output bundle, otherwise a Diagram named ``name`` holding it, a ``Multiplexer`` in front of its
-    ``inputs`` and a ``Demultiplexer`` behind its ``outputs``, exporting every signal under its name (multiplexed
-    inputs to the multiplexer, other inputs to the system; bundled outputs from the demultiplexer, other outputs from
-    the system). A parent diagram's picture then shows named wires, and a tick still pays one input evaluation and
-    one Python callback per block."""
-    inputs, outputs = multiplexed_inputs(system), bundled_outputs(system)
-    if not inputs and not outputs:
+    ``inputs`` and a ``Demultiplexer`` behind each output bundle, exporting every signal under its name (multiplexed
+    inputs to the multiplexer, other inputs to the system; bundled outputs from the demultiplexers, other outputs
+    from the system). A parent diagram's picture then shows named wires, and a tick still pays one input evaluation
+    and one Python callback per block (per output group)."""
+    inputs, bundles = multiplexed_inputs(system), bundled_outputs(system)
+    if not inputs and not bundles:
         system.set_name(name)
         return system
     b = DiagramBuilder()
@@ -324,14 +502,16 @@ def as_block(name: str, system):
         b.Connect(mux.get_output_port(0), port)
         for j, signal in enumerate(inputs):
             b.ExportInput(mux.get_input_port(j), signal)
-    if outputs:
-        demux = b.AddNamedSystem("outputs_slices", Demultiplexer([sl.stop - sl.start for sl in outputs.values()]))
-        b.Connect(system.GetOutputPort("outputs"), demux.get_input_port())
-        for j, signal in enumerate(outputs):
+    bundled = set(bundles)
+    for group, layout in bundles.items():
+        demux = b.AddNamedSystem(f"{group}_slices", Demultiplexer([sl.stop - sl.start for sl in layout.values()]))
+        b.Connect(system.GetOutputPort(group), demux.get_input_port())
+        for j, signal in enumerate(layout):
             b.ExportOutput(demux.get_output_port(j), signal)
+        bundled |= set(layout)
     for i in range(system.num_output_ports()):
         port = system.get_output_port(i)
-        if not outputs or (port.get_name() not in outputs and port.get_name() != "outputs"):
+        if port.get_name() not in bundled:
             b.ExportOutput(port, port.get_name())
     diagram = b.Build()
     diagram.set_name(name)

@@ -75,8 +75,12 @@ class StateEstimator(Block):
         inputs = {"robot_state": plant.num_positions() + plant.num_velocities()}
         inputs |= {f"{s}_foot_ft": 6 for s in FEET} | {f"{s}_hand_ft": 6 for s in HANDS}
         self.declare(inputs=inputs, outputs=OUTPUTS, depends=("inputs",), views={"inputs": "array"})
-        self._foot_ft = [self.input_layout[f"{s}_foot_ft"] for s in FEET]
-        self._hand_ft = [self.input_layout[f"{s}_hand_ft"] for s in HANDS]
+        # the four F/T readings, read as one list: each one's place in it
+        lay = self.input_layout
+        self._readings = self.span(lay, "left_foot_ft", "right_hand_ft")
+        start = self._readings.start
+        self._foot_ft = [slice(lay[f"{s}_foot_ft"].start - start, lay[f"{s}_foot_ft"].stop - start) for s in FEET]
+        self._hand_ft = [slice(lay[f"{s}_hand_ft"].start - start, lay[f"{s}_hand_ft"].stop - start) for s in HANDS]
         self._sole_offset = [tuple(float(c) for c in robot.model.feet[s].sole_offset) for s in FEET]
         self._grip_offset = [tuple(float(c) for c in robot.model.hands[s].gripper_offset) for s in HANDS]
         self._foot_frames = [robot.foot_bodies[s].body_frame() for s in FEET]
@@ -86,7 +90,7 @@ class StateEstimator(Block):
     def calc(self, context, u, x, y):
         plant, ctx = self._plant, self._ctx
         plant.SetPositionsAndVelocities(ctx, u.robot_state)
-        readings = u.array.tolist()  # (torque, force) in each sensor frame
+        readings = u.array[self._readings].tolist()  # (torque, force) in each sensor frame
         cx, cy, cz = plant.CalcCenterOfMassPositionInWorld(ctx).tolist()
         vx, vy, vz = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx).tolist()
         w = self._omega

@@ -53,23 +53,19 @@ class ReferenceGenerator(Block):
         if plan.object_pose is not None:
             now["object_pose"] = plan.object_pose
             self.LOGGED = self.LOGGED + ("object_pose",)
-        # every "now" signal is a slice of one row of this table, laid out as the outputs after the horizons
+        # every "now" signal is a slice of one row of this table, laid out as the main outputs (one row copy writes
+        # them all); the horizons are a group of their own (a face's Demultiplexer copies its bundle per signal)
         columns = {name: a.reshape(len(a), -1) for name, a in now.items()}
         self._now = np.ascontiguousarray(np.concatenate(list(columns.values()), axis=1))
-        outputs = {name: width * (n_h + 1) for name, (_, width) in self._horizons.items()}
-        outputs |= {name: c.shape[1] for name, c in columns.items()}
-        self.declare(outputs=outputs, depends=("time",), views={"outputs": "array"})
-        # the table's columns are the outputs after the horizons, in order: one row copy writes every "now" signal
-        lay, start = self.output_layout, self.output_layout["zmp_ref"].start
-        column = 0
-        for name, c in columns.items():
-            assert lay[name] == slice(start + column, start + column + c.shape[1]), name
-            column += c.shape[1]
-        self._now_span = slice(start, start + column)
+        horizons = {name: width * (n_h + 1) for name, (_, width) in self._horizons.items()}
+        self.declare(outputs={name: c.shape[1] for name, c in columns.items()}, groups={"horizons": horizons},
+                     depends=("time",), views={"outputs": "array"})
 
-    def calc(self, context, u, x, y):
+    def calc_horizons(self, context, u, x, y):
         k = self.plan.index(context.get_time())
         for name, (table, width) in self._horizons.items():
             n = self.output_sizes[name]
             setattr(y, name, table[width * k : width * k + n])
-        y.array[self._now_span] = self._now[k]
+
+    def calc(self, context, u, x, y):
+        y.array[:] = self._now[self.plan.index(context.get_time())]

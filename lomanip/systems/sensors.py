@@ -19,13 +19,19 @@ class ForceTorqueSensor(Block):
     def __init__(self, plant, joints: dict):
         """``joints``: sensor name -> weld Joint of ``plant`` whose child link is the sensor link."""
         super().__init__()
-        self._sensors = [(name, int(joint.index())) for name, joint in joints.items()]
         self.declare(outputs={name: 6 for name in joints}, depends=("inputs",), views={"outputs": "array"},
                      abstract_inputs={"reaction_forces": plant.get_reaction_forces_output_port().Allocate()})
         self._reactions = self.abstract_inputs["reaction_forces"]
+        # each sensor's joint, and where its torque and force go in the outputs
+        self._sensors = []
+        for name, joint in joints.items():
+            sl = self.output_layouts["outputs"][name]
+            self._sensors.append((int(joint.index()), slice(sl.start, sl.start + 3), slice(sl.start + 3, sl.stop)))
 
     def calc(self, context, u, x, y):
         reactions = self._reactions.Eval(context)
-        for name, index in self._sensors:
+        out = y.array
+        for index, torque, force in self._sensors:
             F = reactions[index]
-            setattr(y, name, (*-F.rotational(), *-F.translational()))
+            out[torque] = -F.rotational()
+            out[force] = -F.translational()

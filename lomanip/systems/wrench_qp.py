@@ -18,8 +18,6 @@ feasible wrenches were returned).
 
 from __future__ import annotations
 
-import numpy as np
-
 from lomanip.config.controller import WrenchQpConfig
 from lomanip.layouts import FEET
 from lomanip.systems.block import Block
@@ -39,12 +37,18 @@ class WrenchDistributionQP(Block):
         outputs |= {f"{f}_cop": 2 for f in FEET} | {"saturated": 1}
         self.declare(inputs={"net_wrench": 6, "left_foot_pose": 6, "right_foot_pose": 6, "contact_phase": 2},
                      outputs=outputs, depends=("inputs",), views={"inputs": "array", "outputs": "array"})
+        # both feet's signals in one array operation each
+        out = self.output_layouts["outputs"]
+        self._poses = self.span(self.input_layout, "left_foot_pose", "right_foot_pose")
+        self._world = self.span(out, "left_foot_wrench", "right_foot_wrench")
+        self._local = self.span(out, "left_foot_wrench_sole", "right_foot_wrench_sole")
+        self._cops = self.span(out, "left_cop", "right_cop")
 
     def calc(self, context, u, x, y):
-        contact = u.contact_phase
-        sol = self.distributor.solve(u.net_wrench, np.stack((u.left_foot_pose, u.right_foot_pose)),
+        contact, inputs, out = u.contact_phase, u.array, y.array
+        sol = self.distributor.solve(u.net_wrench, inputs[self._poses].reshape(2, 6),
                                      (contact[0] > 0.5, contact[1] > 0.5))
-        y.left_foot_wrench, y.right_foot_wrench = sol.world
-        y.left_foot_wrench_sole, y.right_foot_wrench_sole = sol.local
-        y.left_cop, y.right_cop = sol.cop
+        out[self._world] = sol.world.ravel()
+        out[self._local] = sol.local.ravel()
+        out[self._cops] = sol.cop.ravel()
         y.saturated = float(sol.saturated)

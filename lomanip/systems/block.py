@@ -383,24 +383,11 @@ class Block(LeafSystem):
         read_u, read_x, u_floats, x_floats = self._calc_u, self._calc_x, self._u_floats, self._x_floats
         first, checked = self._first, self._first_calc
 
-        if self._y_floats:
-            Outputs, assemble = self._namespaces[group]
+        y_floats = self._y_floats
+        Outputs, assemble = self._namespaces.get(group, (None, None))
 
-            def calc_floats(context, output):
-                u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
-                if read_x:
-                    v = context.get_discrete_state(index).get_value()
-                    x = X(v.tolist()) if x_floats else X((v,))
-                else:
-                    x = None
-                y = Outputs()
-                calc(context, u, x, y)
-                output.get_mutable_value()[:] = assemble(y)
-
-            return calc_floats
-
-        def calc_array(context, output):
-            if group in first:
+        def calc_cb(context, output):
+            if group in first:  # an array group's first tick (a float group's namespace checks every tick)
                 return checked(context, output, group)
             u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
             if read_x:
@@ -408,9 +395,14 @@ class Block(LeafSystem):
                 x = X(v.tolist()) if x_floats else X((v,))
             else:
                 x = None
-            calc(context, u, x, Y((output.get_mutable_value(),)))
+            if y_floats:
+                y = Outputs()
+                calc(context, u, x, y)
+                output.get_mutable_value()[:] = assemble(y)
+            else:
+                calc(context, u, x, Y((output.get_mutable_value(),)))
 
-        return calc_array
+        return calc_cb
 
     def _abstract_dispatcher(self, name: str):
         calc_abstract = self.calc_abstract

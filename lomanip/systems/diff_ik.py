@@ -77,6 +77,10 @@ class DifferentialIK(Block):
                    "feedforward_torque": nj}
         self.declare(inputs=inputs, state=state, outputs=outputs, period=dt, depends=("state",),
                      views={"state": "array", "outputs": "array"})
+        # every output is state: the indices into the state vector of each output value, by name (one gather a tick)
+        xs, ys = self.state_layout, self.output_layouts["outputs"]
+        of = {"desired_state": np.concatenate([self._q_index + xs["q"].start, self._v_index + xs["v"].start])}
+        self._gather = np.concatenate([of[n] if n in of else np.arange(xs[n].start, xs[n].stop) for n in ys])
 
     def _anchor(self, delta: list, soles: list, solved: float, contact: list, u) -> list:
         """Low-passed xy offset of the measured stance soles from the control robot's (``soles``, as of the last
@@ -144,12 +148,4 @@ class DifferentialIK(Block):
         return self.ik.static_torques(feet, hands)[self._v_index]
 
     def calc(self, context, u, x, y):
-        n = self._q_index.size
-        desired = y.desired_state
-        desired[:n] = x.q[self._q_index]
-        desired[n:] = x.v[self._v_index]
-        y.q = x.q
-        y.com_command = x.com_command
-        y.task_errors = x.task_errors
-        y.anchor_offset = x.anchor_offset
-        y.feedforward_torque = x.feedforward_torque
+        y.array[:] = x.array[self._gather]  # desired_state (the joints' q, v), q, com_command, ... as the state holds

@@ -46,8 +46,9 @@ the block's name (the system's path in the diagram). Abstract ports are declared
 from __future__ import annotations
 
 import math
-import itertools
-from operator import attrgetter, itemgetter
+import keyword
+import numbers
+from operator import itemgetter
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
@@ -143,42 +144,32 @@ def view_classes(owner: str, part: str, layout: dict[str, slice], checked: bool 
 
 
 def output_namespace(owner: str, part: str, layout: dict[str, slice]):
-    """(class, assemble) of a float output group: an instance takes each signal as an attribute (a C-level slot
-    write; a size-1 signal's a number), ``assemble(ns)`` gives the group's values in order, or raises naming a
-    signal left unwritten or written with the wrong size."""
-    slots, props = [], {}
-    for name, sl in layout.items():
-        if sl.stop - sl.start == 1:  # kept as a 1-tuple, so that every slot is a sequence to chain
-            slots.append(f"_{name}")
-            props[name] = property(lambda self, n=f"_{name}": getattr(self, n)[0],
-                                   lambda self, v, n=f"_{name}": object.__setattr__(self, n, (v,)))
-        else:
-            slots.append(name)
+    """(class, assemble, diagnose) of a float output group: an instance takes each signal as an attribute (a C-level
+    slot write; a size-1 signal a number), ``assemble(ns)`` gives the group's values in order (one generated
+    function: ``[*ns.com, ns.kappa, ...]``), ``diagnose(ns)`` says which signal is unwritten or of the wrong size."""
+    bad = [name for name in layout if not name.isidentifier() or keyword.iskeyword(name)]
+    if bad:
+        raise ValueError(f"{owner}: output signal names must be Python identifiers, got {bad}")
     title = "".join(p.capitalize() for p in f"{owner}_{part}".split("_"))
-    cls = type(f"{title}Outputs", (), {"__slots__": tuple(slots), **props})
-    get = attrgetter(*slots) if len(slots) > 1 else (lambda ns, a=attrgetter(slots[0]): (a(ns),))
-    chain = itertools.chain.from_iterable
-    size = layout[next(reversed(layout))].stop if layout else 0
+    cls = type(f"{title}Outputs", (), {"__slots__": tuple(layout)})
+    items = ", ".join(f"ns.{n}" if sl.stop - sl.start == 1 else f"*ns.{n}" for n, sl in layout.items())
+    scope: dict = {}
+    exec(f"def assemble(ns):\n    return [{items}]\n", scope)  # noqa: S102 (names checked above)
 
     def diagnose(ns) -> str:
-        unwritten = [name for name, slot in zip(layout, slots) if not hasattr(ns, slot)]
+        unwritten = [name for name in layout if not hasattr(ns, name)]
         if unwritten:
             return f"{owner}: its calc left the outputs {unwritten} unwritten"
-        wrong = [f"{name} ({len(getattr(ns, slot))} values for {sl.stop - sl.start})"
-                 for (name, sl), slot in zip(layout.items(), slots)
-                 if len(getattr(ns, slot)) != sl.stop - sl.start]
+        wrong = []
+        for name, sl in layout.items():
+            value, n = getattr(ns, name), sl.stop - sl.start
+            if n == 1 and not isinstance(value, numbers.Real):
+                wrong.append(f"{name} (a {type(value).__name__} for a number)")
+            elif n > 1 and len(value) != n:
+                wrong.append(f"{name} ({len(value)} values for {n})")
         return f"{owner}: outputs written with the wrong size: {wrong or 'values that are not numbers'}"
 
-    def assemble(ns) -> list:
-        try:
-            values = list(chain(get(ns)))
-        except (AttributeError, TypeError):
-            raise ValueError(diagnose(ns)) from None
-        if len(values) != size:
-            raise ValueError(diagnose(ns))
-        return values
-
-    return cls, assemble
+    return cls, scope["assemble"], diagnose
 
 
 def _unwritten(values, layout: dict[str, slice]) -> list[str]:
@@ -384,7 +375,8 @@ class Block(LeafSystem):
         first, checked = self._first, self._first_calc
 
         y_floats = self._y_floats
-        Outputs, assemble = self._namespaces.get(group, (None, None))
+        Outputs, assemble, diagnose = self._namespaces.get(group, (None, None, None))
+        size = len(blank)
 
         def calc_cb(context, output):
             if group in first:  # an array group's first tick (a float group's namespace checks every tick)
@@ -398,7 +390,13 @@ class Block(LeafSystem):
             if y_floats:
                 y = Outputs()
                 calc(context, u, x, y)
-                output.get_mutable_value()[:] = assemble(y)
+                try:
+                    values = assemble(y)
+                    if len(values) != size:
+                        raise ValueError
+                    output.get_mutable_value()[:] = values
+                except (AttributeError, TypeError, ValueError):
+                    raise ValueError(diagnose(y)) from None
             else:
                 calc(context, u, x, Y((output.get_mutable_value(),)))
 

@@ -71,8 +71,14 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.ticks < 1:
         p.error(f"--ticks must be >= 1, got {args.ticks}")
-    counts, period = per_tick(args.scenario, args.sets, args.ticks)
-    base = json.loads(args.against.read_text()) if args.against else None
+    try:
+        base = json.loads(args.against.read_text()) if args.against else None
+    except (OSError, ValueError) as e:
+        p.error(f"--against {args.against}: {e}")
+    try:
+        counts, period = per_tick(args.scenario, args.sets, args.ticks)
+    except ValueError as e:  # a ConfigError: an unknown scenario or a bad --set
+        p.error(str(e))
     total = sum(counts.values())
     print(f"{args.scenario}: {total:.0f} Python bytecode instructions per {period * 1e3:g} ms tick"
           + (f" ({total / sum(base.values()) - 1:+.1%} against {args.against})" if base else ""))

@@ -253,12 +253,11 @@ class Block(LeafSystem):
         self._U = view_classes(owner, "inputs", self.input_layout, checked=False)[u_kind]
         self._X = view_classes(owner, "state", self.state_layout, checked=False)[x_kind]
         self._X_checked = view_classes(owner, "state", self.state_layout)[x_kind]
-        self._groups = {}  # group -> (its calc, the view a calc writes (array) or reads back (floats), its blank)
-        self._namespaces = {}  # float groups: group -> (the namespace a calc writes, its assembly)
+        self._groups = {}  # group -> (its calc, the view a calc writes (array) or reads back (floats))
+        self._namespaces = {}  # float groups: group -> (the namespace a calc writes, its assembly, its diagnosis)
         for group, layout in self.output_layouts.items():
             calc = getattr(self, "calc" if group == MAIN else f"calc_{group}")
-            self._groups[group] = (calc, view_classes(owner, group, layout, checked=False)[y_kind],
-                                   [math.nan] * sum(self.output_groups[group].values()))
+            self._groups[group] = (calc, view_classes(owner, group, layout, checked=False)[y_kind])
             if y_kind == "floats":
                 self._namespaces[group] = output_namespace(owner, group, layout)
         # a float group's namespace checks every tick; an array group's first tick and the first update go through
@@ -369,14 +368,14 @@ class Block(LeafSystem):
 
     def _calc_dispatcher(self, group: str):
         """The callback of an output group: its views made with everything looked up once (a tick's hot path)."""
-        calc, Y, blank = self._groups[group]
+        calc, Y = self._groups[group]
         port, U, X, index = self._input_port, self._U, self._X, self._state_index
         read_u, read_x, u_floats, x_floats = self._calc_u, self._calc_x, self._u_floats, self._x_floats
         first, checked = self._first, self._first_calc
 
         y_floats = self._y_floats
         Outputs, assemble, diagnose = self._namespaces.get(group, (None, None, None))
-        size = len(blank)
+        size = sum(self.output_groups[group].values())
 
         def calc_cb(context, output):
             if group in first:  # an array group's first tick (a float group's namespace checks every tick)

@@ -148,4 +148,4 @@ class DifferentialIK(Block):
         return self.ik.static_torques(feet, hands)[self._v_index]
 
     def calc(self, context, u, x, y):
-        y.array[:] = x.array[self._gather]  # desired_state (the joints' q, v), q, com_command, ... as the state holds
+        np.take(x.array, self._gather, out=y.array)  # desired_state (the joints' q, v), q, com_command, ...: state

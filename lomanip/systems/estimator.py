@@ -79,8 +79,9 @@ class StateEstimator(Block):
         lay = self.input_layout
         self._readings = self.span(lay, "left_foot_ft", "right_hand_ft")
         start = self._readings.start
-        self._foot_ft = [slice(lay[f"{s}_foot_ft"].start - start, lay[f"{s}_foot_ft"].stop - start) for s in FEET]
-        self._hand_ft = [slice(lay[f"{s}_hand_ft"].start - start, lay[f"{s}_hand_ft"].stop - start) for s in HANDS]
+        within = {name: slice(lay[name].start - start, lay[name].stop - start) for name in lay}
+        self._foot_ft = [within[f"{s}_foot_ft"] for s in FEET]
+        self._hand_ft = [within[f"{s}_hand_ft"] for s in HANDS]
         self._sole_offset = [tuple(float(c) for c in robot.model.feet[s].sole_offset) for s in FEET]
         self._grip_offset = [tuple(float(c) for c in robot.model.hands[s].gripper_offset) for s in HANDS]
         self._foot_frames = [robot.foot_bodies[s].body_frame() for s in FEET]

@@ -39,7 +39,9 @@ def cross3(a, b) -> np.ndarray:
 
 def cross_floats(a, b) -> tuple:
     """``cross3`` in float arithmetic: a x b of two 3-sequences of floats, as a tuple."""
-    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
 def skew(v) -> np.ndarray:

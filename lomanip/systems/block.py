@@ -37,16 +37,18 @@ tick's outputs, for an update that keeps part of them.
 
 Every Python callback that runs a block in a diagram is one of the base's dispatchers (an output group's, the state
 update's, an abstract output's; the named slice ports of a bundle, for evaluating a block alone, copy it), made when
-the block is, each with what it reads looked up once; ``Block.wrap_dispatcher`` wraps them as they are made, so timing
-(``lomanip.timing``) and the replay of callbacks, active while the blocks are made, measure any block, a user's too, by
-the block's name (the system's path in the diagram). Abstract ports are declared with
-``declare(abstract_inputs=..., abstract_outputs=...)``.
+the block is: the hot ones generated for the block, with only the reads it needs and what it calls looked up once.
+``Block.wrap_dispatcher`` wraps them as they are made, so timing (``lomanip.timing``) and the replay of callbacks,
+active while the blocks are made, measure any block, a user's too, by the block's name (the system's path in the
+diagram). Abstract ports are declared with ``declare(abstract_inputs=..., abstract_outputs=...)``.
 """
 
 from __future__ import annotations
 
-import math
+import hashlib
 import keyword
+import linecache
+import math
 import numbers
 from operator import itemgetter
 
@@ -82,30 +84,25 @@ def _checked_list_setter(name: str, sl: slice, owner: str):
     return set_signal
 
 
-def _fast_list_setter(sl: slice):
-    if sl.stop - sl.start == 1:
-        i = sl.start
+def _fast_accessors(layout: dict[str, slice]) -> dict[str, tuple]:
+    """{signal: (a float view's setter, an array view's getter, its setter)} of bare slice operations, each its own
+    function (Python's specialising interpreter then sees one kind of value at each site, as at a block's generated
+    dispatchers), made together by one ``exec`` per layout."""
+    keys = [sl.start if sl.stop - sl.start == 1 else sl for sl in layout.values()]
+    lines = [f"def make({', '.join(f'k{k}, s{k}' for k in range(len(keys)))}):", "    out = {}"]
+    for k in range(len(keys)):
+        lines += [f"    def list_set_{k}(self, value): self[k{k}] = value",
+                  f"    def array_get_{k}(self): return self[0][k{k}]",
+                  f"    def array_set_{k}(self, value): self[0][s{k}] = value",
+                  f"    out[{k}] = (list_set_{k}, array_get_{k}, array_set_{k})"]
+    scope: dict = {}
+    exec(compile("\n".join(lines + ["    return out"]), "<view accessors>", "exec"), scope)  # noqa: S102
+    made = scope["make"](*(v for key, sl in zip(keys, layout.values()) for v in (key, sl)))
+    return {name: made[k] for k, name in enumerate(layout)}
 
-        def set_one(self, value):
-            self[i] = value
 
-        return set_one
-
-    def set_many(self, value):
-        self[sl] = value
-
-    return set_many
-
-
-def _array_property(name: str, sl: slice, owner: str, doc: str, checked: bool) -> property:
-    key = sl.start if sl.stop - sl.start == 1 else sl
+def _checked_array_setter(name: str, sl: slice, owner: str):
     n = sl.stop - sl.start
-
-    def get(self):
-        return self[0][key]
-
-    def set_fast(self, value):
-        self[0][sl] = value
 
     def set_checked(self, value):
         try:
@@ -113,7 +110,7 @@ def _array_property(name: str, sl: slice, owner: str, doc: str, checked: bool) -
         except ValueError:
             raise ValueError(f"{owner}.{name}: {np.shape(value)} values for a signal of size {n}") from None
 
-    return property(get, set_checked if checked else set_fast, doc=doc)
+    return set_checked
 
 
 class ArrayView(list):
@@ -130,31 +127,37 @@ def view_classes(owner: str, part: str, layout: dict[str, slice], checked: bool 
     signal. ``checked``: writing a signal checks its size and names it (a block's first tick); otherwise it is a
     bare slice assignment (the ticks after)."""
     floats, arrays = {}, {}
+    fast = {} if checked else _fast_accessors(layout)
     for name, sl in layout.items():
         if hasattr(list, name) or hasattr(ArrayView, name):
             raise ValueError(f"{owner}: the {part} signal name {name!r} is taken by the view's own attributes")
         doc = f"{owner} {part} {name!r} [{sl.start}:{sl.stop}]"
         get = itemgetter(sl.start) if sl.stop - sl.start == 1 else itemgetter(sl)
-        floats[name] = property(get, _checked_list_setter(name, sl, owner) if checked else _fast_list_setter(sl),
-                                doc=doc)
-        arrays[name] = _array_property(name, sl, owner, doc, checked)
+        if checked:
+            floats[name] = property(get, _checked_list_setter(name, sl, owner), doc=doc)
+            key = sl.start if sl.stop - sl.start == 1 else sl
+            arrays[name] = property(lambda self, key=key: self[0][key], _checked_array_setter(name, sl, owner),
+                                    doc=doc)
+        else:
+            list_set, array_get, array_set = fast[name]
+            floats[name] = property(get, list_set, doc=doc)
+            arrays[name] = property(array_get, array_set, doc=doc)
     title = "".join(p.capitalize() for p in f"{owner}_{part}".split("_"))
     return {"floats": type(f"{title}Floats", (list,), {"__slots__": (), **floats}),
             "array": type(f"{title}Array", (ArrayView,), {"__slots__": (), **arrays})}
 
 
 def output_namespace(owner: str, part: str, layout: dict[str, slice]):
-    """(class, assemble, diagnose) of a float output group: an instance takes each signal as an attribute (a C-level
-    slot write; a size-1 signal a number), ``assemble(ns)`` gives the group's values in order (one generated
-    function: ``[*ns.com, ns.kappa, ...]``), ``diagnose(ns)`` says which signal is unwritten or of the wrong size."""
+    """(class, items, diagnose) of a float output group: an instance ``y`` takes each signal as an attribute (a
+    C-level slot write; a size-1 signal a number), ``items`` is the expression that lists the group's values in
+    order from ``y`` (``*y.com, y.kappa, ...``: the block's generated callback builds ``[items]``), ``diagnose(y)``
+    says which signal is unwritten or of the wrong size."""
     bad = [name for name in layout if not name.isidentifier() or keyword.iskeyword(name)]
     if bad:
         raise ValueError(f"{owner}: output signal names must be Python identifiers, got {bad}")
     title = "".join(p.capitalize() for p in f"{owner}_{part}".split("_"))
     cls = type(f"{title}Outputs", (), {"__slots__": tuple(layout)})
-    items = ", ".join(f"ns.{n}" if sl.stop - sl.start == 1 else f"*ns.{n}" for n, sl in layout.items())
-    scope: dict = {}
-    exec(f"def assemble(ns):\n    return [{items}]\n", scope)  # noqa: S102 (names checked above)
+    items = ", ".join(f"y.{n}" if sl.stop - sl.start == 1 else f"*y.{n}" for n, sl in layout.items())
 
     def diagnose(ns) -> str:
         unwritten = [name for name in layout if not hasattr(ns, name)]
@@ -169,7 +172,7 @@ def output_namespace(owner: str, part: str, layout: dict[str, slice]):
                 wrong.append(f"{name} ({len(value)} values for {n})")
         return f"{owner}: outputs written with the wrong size: {wrong or 'values that are not numbers'}"
 
-    return cls, scope["assemble"], diagnose
+    return cls, items, diagnose
 
 
 def _unwritten(values, layout: dict[str, slice]) -> list[str]:
@@ -254,7 +257,7 @@ class Block(LeafSystem):
         self._X = view_classes(owner, "state", self.state_layout, checked=False)[x_kind]
         self._X_checked = view_classes(owner, "state", self.state_layout)[x_kind]
         self._groups = {}  # group -> (its calc, the view a calc writes (array) or reads back (floats))
-        self._namespaces = {}  # float groups: group -> (the namespace a calc writes, its assembly, its diagnosis)
+        self._namespaces = {}  # float groups: group -> (the namespace a calc writes, its values, its diagnosis)
         for group, layout in self.output_layouts.items():
             calc = getattr(self, "calc" if group == MAIN else f"calc_{group}")
             self._groups[group] = (calc, view_classes(owner, group, layout, checked=False)[y_kind])
@@ -367,39 +370,59 @@ class Block(LeafSystem):
         return fn if hook is None else hook(self, kind, fn)
 
     def _calc_dispatcher(self, group: str):
-        """The callback of an output group: its views made with everything looked up once (a tick's hot path)."""
+        """The callback of an output group (a tick's hot path): generated for this block and group (``_generated``),
+        with only the reads it needs and everything it calls looked up once."""
         calc, Y = self._groups[group]
-        port, U, X, index = self._input_port, self._U, self._X, self._state_index
-        read_u, read_x, u_floats, x_floats = self._calc_u, self._calc_x, self._u_floats, self._x_floats
-        first, checked = self._first, self._first_calc
+        lines = ["def calc_cb(context, output):"]
+        if not self._y_floats:  # an array group's first tick goes through checked views
+            lines.append("    if group in first: return checked(context, output, group)")
+        lines += self._read_lines(self._calc_u, self._calc_x)
+        env = dict(calc=calc, Y=Y, group=group, first=self._first, checked=self._first_calc)
+        if self._y_floats:
+            Outputs, items, diagnose = self._namespaces[group]
+            lines += ["    y = Outputs()",
+                      "    calc(context, u, x, y)",
+                      "    try:",
+                      f"        values = [{items}]",
+                      "        if len(values) != size: raise ValueError",
+                      "        output.get_mutable_value()[:] = values",
+                      "    except (AttributeError, TypeError, ValueError):",
+                      "        raise ValueError(diagnose(y)) from None"]
+            env.update(Outputs=Outputs, diagnose=diagnose, size=sum(self.output_groups[group].values()))
+        else:
+            lines.append("    calc(context, u, x, Y((output.get_mutable_value(),)))")
+        return self._generated(lines, env)
 
-        y_floats = self._y_floats
-        Outputs, assemble, diagnose = self._namespaces.get(group, (None, None, None))
-        size = sum(self.output_groups[group].values())
+    def _read_lines(self, read_u: bool, read_x: bool) -> list[str]:
+        """The lines of a generated callback that make its input view ``u`` and state view ``x`` (None when it does
+        not read them)."""
+        if not read_u:
+            u = "None"
+        elif self._u_floats:
+            u = "U(port.Eval(context).tolist())"
+        else:
+            u = "U((port.Eval(context),))"
+        if not read_x:
+            x = "None"
+        elif self._x_floats:
+            x = "X(context.get_discrete_state(index).get_value().tolist())"
+        else:
+            x = "X((context.get_discrete_state(index).get_value(),))"
+        return [f"    u = {u}", f"    x = {x}"]
 
-        def calc_cb(context, output):
-            if group in first:  # an array group's first tick (a float group's namespace checks every tick)
-                return checked(context, output, group)
-            u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
-            if read_x:
-                v = context.get_discrete_state(index).get_value()
-                x = X(v.tolist()) if x_floats else X((v,))
-            else:
-                x = None
-            if y_floats:
-                y = Outputs()
-                calc(context, u, x, y)
-                try:
-                    values = assemble(y)
-                    if len(values) != size:
-                        raise ValueError
-                    output.get_mutable_value()[:] = values
-                except (AttributeError, TypeError, ValueError):
-                    raise ValueError(diagnose(y)) from None
-            else:
-                calc(context, u, x, Y((output.get_mutable_value(),)))
-
-        return calc_cb
+    def _generated(self, lines: list[str], env: dict):
+        """The callback ``lines`` define, its names bound from ``env`` and the block's views, input port and state
+        index: one function per block and callback, so Python's specialising interpreter sees one block at each
+        site."""
+        env = dict(U=self._U, X=self._X, port=self._input_port, index=self._state_index, **env)
+        fn = lines[0].split()[1].split("(")[0]
+        source = f"def make({', '.join(env)}):\n" + "".join(f"    {line}\n" for line in lines) + f"    return {fn}\n"
+        # named by its text (blocks alike share one entry), kept for tracebacks
+        filename = f"<{type(self).__name__} {fn} {hashlib.sha1(source.encode()).hexdigest()[:8]}>"
+        linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+        scope: dict = {}
+        exec(compile(source, filename, "exec"), scope)  # noqa: S102 (our own lines)
+        return scope["make"](**env)
 
     def _abstract_dispatcher(self, name: str):
         calc_abstract = self.calc_abstract
@@ -425,29 +448,26 @@ class Block(LeafSystem):
         self._first.discard(group)
 
     def _update_dispatcher(self):
-        """The callback of the state's update (see ``_calc_dispatcher``); its first tick through checked views."""
-        update, port, U, X, X_checked, index = self.update, self._input_port, self._U, self._X, self._X_checked, \
-            self._state_index
-        read_u, u_floats, x_floats, first = self._update_u, self._u_floats, self._x_floats, self._first
-
-        def update_cb(context, discrete_state):
-            Xn = X
-            if "update" in first:
-                Xn = X_checked
-                first.discard("update")
-            v = context.get_discrete_state(index).get_value()
-            u = (U(port.Eval(context).tolist()) if u_floats else U((port.Eval(context),))) if read_u else None
-            target = discrete_state.get_mutable_vector(index).get_mutable_value()
-            if x_floats:
-                x = X(v.tolist())
-                x_next = Xn(x)
-                update(context, u, x, x_next)
-                target[:] = x_next
-            else:
-                target[:] = v
-                update(context, u, X((v,)), Xn((target,)))
-
-        return update_cb
+        """The callback of the state's update (generated, see ``_calc_dispatcher``); its first tick through checked
+        views. ``discrete_state`` starts as a copy of the state (Drake's periodic update), the float view's too."""
+        lines = ["def update_cb(context, discrete_state):",
+                 "    Xn = X",
+                 "    if 'update' in first:",
+                 "        Xn = X_checked",
+                 "        first.discard('update')"]
+        u = self._read_lines(self._update_u, False)[0]
+        lines.append(u)
+        lines.append("    target = discrete_state.get_mutable_value(index)")
+        if self._x_floats:
+            lines += ["    x = X(context.get_discrete_state(index).get_value().tolist())",
+                      "    x_next = Xn(x)",
+                      "    update(context, u, x, x_next)",
+                      "    target[:] = x_next"]
+        else:
+            lines += ["    v = context.get_discrete_state(index).get_value()",
+                      "    target[:] = v",
+                      "    update(context, u, X((v,)), Xn((target,)))"]
+        return self._generated(lines, dict(update=self.update, X_checked=self._X_checked, first=self._first))
 
     @staticmethod
     def _slice_calc(port, sl: slice):

@@ -54,8 +54,10 @@ def _moment_about(reading, off) -> tuple:
 
 def _transform(r00, r01, r02, r10, r11, r12, r20, r21, r22, v, p=(0.0, 0.0, 0.0)) -> tuple:
     """p + R v for R given by its entries (row-major) and 3-sequences v, p (floats)."""
-    return (p[0] + r00 * v[0] + r01 * v[1] + r02 * v[2], p[1] + r10 * v[0] + r11 * v[1] + r12 * v[2],
-            p[2] + r20 * v[0] + r21 * v[1] + r22 * v[2])
+    v0, v1, v2 = v
+    p0, p1, p2 = p
+    return (p0 + r00 * v0 + r01 * v1 + r02 * v2, p1 + r10 * v0 + r11 * v1 + r12 * v2,
+            p2 + r20 * v0 + r21 * v1 + r22 * v2)
 
 
 class StateEstimator(Block):

@@ -2,12 +2,17 @@
 
 Exit codes: 0 ran (and the robot stood); 3 ran and the robot fell (log, metrics and figures written); 2 bad input
 (one line ``lomanip: error: ...`` on stderr, nothing written); 1 internal error (a bug: the traceback is saved to a
-file the message names); 130 interrupted (Ctrl-C: the log so far is written, metrics.json says ``interrupted``).
+file the message names); 130 interrupted (Ctrl-C: the log so far is written, metrics.json says ``interrupted``);
+143 terminated (SIGTERM, as a batch scheduler or ``timeout`` sends it: handled as Ctrl-C); 141 stdout closed by its
+reader (``lomanip list | head -1``: the rest of the output is dropped quietly). Output that cannot be written (a full
+or read-only device) is bad input: one line naming the file, exit 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
+import os
 import shutil
 import signal
 import subprocess
@@ -32,6 +37,13 @@ from lomanip.sweep.engine import run_sweep
 from lomanip.sweep.plots import plot_sweep, study_summary
 
 EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_FELL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_PIPE, EXIT_TERMINATED = 128 + signal.SIGPIPE, 128 + signal.SIGTERM  # 141, 143: the shell's codes
+# what an OSError says when the environment, not lomanip, refused a write or a read: bad input (one line, exit 2)
+ENVIRONMENT_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C raises KeyboardInterrupt (so everything that cleans up on Ctrl-C does)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -65,27 +77,33 @@ def cmd_plan(args) -> int:
     return EXIT_OK
 
 
-class _StopOnSigint:
-    """While active, the first Ctrl-C asks the simulation to stop (its log is kept); a second one interrupts at
-    once."""
+class _StopOnSignals:
+    """While active, the first Ctrl-C or SIGTERM asks the simulation to stop (its log is kept; ``signal`` says which
+    came); a second one interrupts at once."""
 
     def __init__(self):
         self.event = threading.Event()
-        self._previous = None
+        self.signal = None
+        self._previous = {}
 
     def _handler(self, signum, frame):
         if self.event.is_set():
-            raise KeyboardInterrupt
+            raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+        self.signal = signum
         self.event.set()
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handler)
-        return self.event
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handler)
+        return self
 
     def __exit__(self, *exc):
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+    def exit_code(self) -> int:
+        return EXIT_TERMINATED if self.signal == signal.SIGTERM else EXIT_INTERRUPTED
 
 
 def cmd_run(args) -> int:
@@ -95,8 +113,8 @@ def cmd_run(args) -> int:
     name = _stem(args.scenario)
     out = check_output_dir(args.out or f"runs/{name}")
     progress = Progress(cfg.duration, name, "off" if args.quiet else ("bar" if args.progress else "auto"))
-    with _StopOnSigint() as stop:
-        _, m = run_scenario(cfg, out, progress=progress, plot=not args.no_plot, stop=stop)
+    with _StopOnSignals() as signals:
+        _, m = run_scenario(cfg, out, progress=progress, plot=not args.no_plot, stop=signals.event)
     status = (f"FELL at {m['fall_time']:.2f} s ({m['fall_reason']})" if m["fell"] else
               f"INTERRUPTED at {m['sim_time']:.2f} s" if m["interrupted"] else "no fall")
     print(f"{name}: {status}; dcm_error_rms {m['dcm_error_rms']:.4f} m, max tilt {m['max_base_tilt_deg']:.2f} deg, "
@@ -105,7 +123,7 @@ def cmd_run(args) -> int:
         print(f"{cfg.object.kind}: final error {m['object_final_error_m']:.4f} m, max tilt "
               f"{m['object_max_tilt_deg']:.2f} deg, hand force error rms {m['hand_force_err_rms']:.2f} N")
     if m["interrupted"]:
-        return EXIT_INTERRUPTED
+        return signals.exit_code()
     return EXIT_FELL if m["fell"] else EXIT_OK
 
 
@@ -187,12 +205,14 @@ def cmd_sweep(args) -> int:
     _sweep_modules()
     spec = resolve_sweep_spec(args.spec)
     out = Path(args.out or f"runs/sweeps/{spec.stem}")
-    result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, keep_logs=args.keep_logs)
+    with _StopOnSignals() as signals:
+        result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, keep_logs=args.keep_logs,
+                           stop=signals.event)
     n = len(result.table)
     if result.interrupted:
         print(f"interrupted: {n} finished runs are in {result.path}; run the same command again to finish",
               file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return signals.exit_code()
     print(f"{n} runs ({result.ran} run now, {result.skipped} already there) in {result.path}")
     if n:
         print(plot_sweep(out))
@@ -296,21 +316,72 @@ def save_traceback() -> Path:
     return Path(name)
 
 
+def _terminate(signum, frame):
+    raise Terminated
+
+
+def _quiet_stdout() -> None:
+    """Send what is left of stdout's output to /dev/null (it cannot be written): Python's flush at exit then
+    succeeds instead of printing an 'Exception ignored' message."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no stdout file descriptor: nothing to redirect
+        pass
+    finally:
+        os.close(devnull)
+
+
+def _open_streams() -> None:
+    """A closed stdout or stderr (``2>&-``: Python then has None) becomes /dev/null, so that messages meant for
+    stderr never land on stdout and no write crashes."""
+    if sys.stdout is None:
+        sys.stdout = open(os.devnull, "w")
+    if sys.stderr is None:
+        sys.stderr = open(os.devnull, "w")
+
+
 def main(argv: list[str] | None = None) -> int:
+    _open_streams()
+    previous = signal.signal(signal.SIGTERM, _terminate) if threading.current_thread() is threading.main_thread() \
+        else None
     try:
         args = build_parser().parse_args(argv)
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # here, not at exit: a closed or full stdout is reported below
+        return code
     except ConfigError as e:
         print(f"lomanip: error: {_one_line(e)}", file=sys.stderr)
         return EXIT_INPUT
+    except Terminated:
+        print("lomanip: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("lomanip: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # stdout's reader went away (| head): nothing more to say to anyone
+        _quiet_stdout()
+        return EXIT_PIPE
+    except OSError as e:
+        if e.errno not in ENVIRONMENT_ERRNOS:
+            return _internal_error(e)
+        where = e.filename if e.filename is not None else "stdout"
+        if e.filename is None:
+            _quiet_stdout()
+        print(f"lomanip: error: {where}: {e.strerror}", file=sys.stderr)
+        return EXIT_INPUT
     except Exception as e:  # a bug: say so in one line, keep the traceback in a file
-        path = save_traceback()
-        print(f"lomanip: internal error (a bug, please report it): {type(e).__name__}: {_one_line(e)[:300]}; "
-              f"the traceback is in {path}", file=sys.stderr)
-        return EXIT_INTERNAL
+        return _internal_error(e)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _internal_error(e: Exception) -> int:
+    path = save_traceback()
+    print(f"lomanip: internal error (a bug, please report it): {type(e).__name__}: {_one_line(e)[:300]}; "
+          f"the traceback is in {path}", file=sys.stderr)
+    return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -2,9 +2,12 @@
 prints no traceback, and creates or changes nothing on disk. An internal error says it is a bug and where its
 traceback went (exit 1)."""
 
+import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +42,18 @@ BAD_YAML = {
     "lift_disturbance.yaml": ("description: x\nplan:\n"
                               "  left_hand: {contact: true, disturbance: {levels: [{time: 1, force: [0, 0, 700]}]}}\n"),
     "load_body.yaml": "description: x\nsim: {loads: [{body: NOPE}]}\n",
+    "empty.yaml": "",
+    "comments_only.yaml": "# nothing but a comment\n",
+    # a kilobyte that expands to 9^9 values through nested aliases ("billion laughs")
+    "bomb.yaml": 'a: &a ["l", "l", "l", "l", "l", "l", "l", "l", "l"]\n' + "".join(
+        f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join([f'*{chr(97 + i)}'] * 9)}]\n" for i in range(8)),
+    "self_alias.yaml": "plan: &p {midpoint: *p}\n",
+    "million.yaml": ("scenario: stand\nvariants: [{name: a}, {name: b}, {name: c}, {name: d}, {name: e}, {name: f}, "
+                     "{name: g}, {name: h}, {name: i}, {name: j}]\nrandom: {samples: 100000, parameters: "
+                     "[{name: m, low: 50, high: 70}]}\nassign: {robot.mass: m}\n"),
+    "grid_million.yaml": ("scenario: stand\nvariants: [{name: a}]\ngrid:\n" + "".join(
+        f"  - {{name: p{i}, values: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}}\n" for i in range(6))
+        + "assign: {robot.mass: p0 + p1 + p2 + p3 + p4 + p5}\n"),
 }
 
 # (id, argv, what the one line must name)
@@ -74,6 +89,14 @@ CASES = [
     ("yaml-directory", ["run", "y/dir.yaml"], "y/dir.yaml: not a file"),
     ("yaml-not-utf8", ["run", "y/binary.yaml"], "y/binary.yaml: cannot be read"),
     ("scenario-unknown", ["run", "nope"], "unknown scenario 'nope'"),
+    ("yaml-empty", ["run", "y/empty.yaml"], "y/empty.yaml: is empty"),
+    ("yaml-comments-only", ["plan", "y/comments_only.yaml"], "y/comments_only.yaml: is empty"),
+    ("yaml-alias-bomb", ["run", "y/bomb.yaml"], "y/bomb.yaml: expands to"),
+    ("yaml-alias-bomb-plan", ["plan", "y/bomb.yaml"], "at most 100000 values"),
+    ("yaml-self-alias", ["run", "y/self_alias.yaml"], "y/self_alias.yaml: nests too deeply or refers to itself"),
+    ("study-million-samples", ["sweep", "y/million.yaml", "--out", "study"], "the study has 1000000 runs"),
+    ("study-million-grid", ["sweep", "y/grid_million.yaml", "--out", "study"], "10 x 10 x 10 x 10 x 10 x 10 points"),
+    ("study-bomb", ["sweep", "y/bomb.yaml", "--out", "study"], "y/bomb.yaml: expands to"),
     # --set: one value, its field's type and range
     ("set-inf-mass", [*STAND, "--set", "robot.mass=.inf"], "robot.mass: must be a finite number"),
     ("set-inf-friction", [*STAND, "--set", "sim.floor_friction=.inf"], "sim.floor_friction"),
@@ -170,6 +193,19 @@ def workdir(tmp_path_factory):
     return root
 
 
+def test_what_no_one_should_wait_for_is_refused_at_once(workdir, monkeypatch, capfd):
+    """A study of a million runs and a kilobyte alias bomb are refused in well under a second (they once expanded
+    for hours)."""
+    monkeypatch.chdir(workdir)
+    for argv in (["sweep", "y/million.yaml", "--out", "study"], ["sweep", "y/grid_million.yaml", "--out", "study"],
+                 ["run", "y/bomb.yaml"]):
+        t0 = time.perf_counter()
+        assert main(argv) == 2
+        assert time.perf_counter() - t0 < 1.0, argv
+    assert (workdir / "y" / "bomb.yaml").stat().st_size < 1024
+    capfd.readouterr()
+
+
 def test_there_are_at_least_forty_distinct_cases():
     assert len({c[0] for c in CASES}) == len(CASES) >= 40
     assert len({tuple(c[1]) for c in CASES}) == len(CASES)
@@ -219,3 +255,55 @@ def test_an_internal_error_says_it_is_a_bug_and_keeps_the_traceback(monkeypatch,
         assert "Traceback" in text and "something inside broke" in text
     finally:
         path.unlink()
+
+
+# ---------------------------------------------------------------------------------------------------- streams, signals
+def _lomanip(*argv, **kwargs):
+    return subprocess.Popen([sys.executable, "-m", "lomanip.cli", *argv], **kwargs)
+
+
+def test_a_closed_pipe_ends_quietly_with_141(tmp_path):
+    """``lomanip list | head -1``: the reader goes away; lomanip drops the rest with the shell's code for SIGPIPE."""
+    proc = _lomanip("list", cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # before lomanip writes a line (it takes a second to start)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141, err
+    assert err == "", err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_full_device_is_one_line_naming_stdout(tmp_path):
+    with open("/dev/full", "w") as full:
+        proc = _lomanip("list", cwd=tmp_path, stdout=full, stderr=subprocess.PIPE, text=True)
+        err = proc.communicate(timeout=120)[1]
+    assert proc.returncode == 2, err
+    lines = err.strip().splitlines()
+    assert lines == ["lomanip: error: stdout: No space left on device"], err
+
+
+def test_a_closed_stderr_keeps_stdout_clean(tmp_path):
+    """``2>&-``: the error line has nowhere to go, and it does not go to stdout."""
+    proc = subprocess.run(f"exec 2>&-; exec {sys.executable} -m lomanip.cli run nope", shell=True, cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+
+
+def test_sigterm_stops_a_run_like_ctrl_c_with_143(tmp_path):
+    """What a batch scheduler or ``timeout`` sends: the simulation stops, the log so far and its metrics are written
+    (``interrupted``), and the exit code is 143."""
+    out = tmp_path / "run"
+    proc = _lomanip("run", "stand", "--duration", "60", "--out", str(out), "--no-plot", cwd=tmp_path,
+                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = proc.stderr.readline()  # "stand: simulating 60.0 s": the loop is built and running
+    assert "simulating" in first, first
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    stdout, rest = proc.communicate(timeout=120)
+    assert proc.returncode == 143, first + rest
+    assert "Traceback" not in first + rest + stdout
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["interrupted"] is True and 0.0 < metrics["sim_time"] < 60.0
+    log = np.load(out / "log.npz")
+    assert log["time"].size > 10 and abs(log["time"][-1] - metrics["sim_time"]) < 0.05
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no staged folder left

@@ -25,14 +25,11 @@ def load_typed(schema, path: str | Path | None = None, data: str | None = None, 
             data = p.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as e:
             raise ConfigError(f"{path}: cannot be read ({e})") from e
-    try:
-        parsed = yaml.safe_load(data)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(e, "problem", None) or type(e).__name__
-        raise ConfigError(f"{where}YAML syntax error{at}: {problem}") from e
+    parsed = parse_yaml(data, where)
     if parsed is None:
+        if path is not None:
+            raise ConfigError(f"{where}is empty (a scenario or model file lists its fields; an empty mapping {{}} "
+                              "takes every default)")
         parsed, data = {}, "{}"
     if not isinstance(parsed, dict):
         raise ConfigError(f"{where}must be a YAML mapping of fields, got a {type(parsed).__name__}")
@@ -48,6 +45,62 @@ def load_typed(schema, path: str | Path | None = None, data: str | None = None, 
         return obj.validate()
     except ConfigError as e:
         raise ConfigError(f"{where}{e}") from e
+
+
+MAX_YAML_BYTES = 1_000_000  # a scenario, model or study file
+MAX_YAML_VALUES = 100_000  # values in it once its aliases (*name) are expanded
+
+
+def parse_yaml(text: str, where: str = ""):
+    """PyYAML's safe load of ``text``, bounded: at most MAX_YAML_BYTES, and at most MAX_YAML_VALUES values once its
+    aliases are expanded (a kilobyte of nested aliases otherwise expands to billions, and every later step, the
+    typed load, a check, an error message, walks them). ``where``: the prefix of the errors (``"file.yaml: "``)."""
+    if len(text) > MAX_YAML_BYTES:
+        raise ConfigError(f"{where}{len(text)} characters: at most {MAX_YAML_BYTES}")
+    try:
+        parsed = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(e, "problem", None) or type(e).__name__
+        raise ConfigError(f"{where}YAML syntax error{at}: {problem}") from e
+    n = _expanded_size(parsed)
+    if n is None or n > MAX_YAML_VALUES:
+        what = ("nests too deeply or refers to itself through an alias" if n is None
+                else f"expands to {n} values or more through its aliases")
+        raise ConfigError(f"{where}{what}: at most {MAX_YAML_VALUES} values (write the values out)")
+    return parsed
+
+
+def _expanded_size(value) -> int | None:
+    """The number of values in ``value`` with every shared (aliased) list or mapping counted each time it appears,
+    computed once per distinct container; None when a container contains itself."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(v) -> int:
+        if not isinstance(v, (list, dict)):
+            return 1
+        key = id(v)
+        if key in sizes:
+            return sizes[key]
+        if key in active:
+            raise RecursionError
+        active.add(key)
+        children = [*v.keys(), *v.values()] if isinstance(v, dict) else v
+        total = 1
+        for c in children:
+            total += size(c)
+            if total > MAX_YAML_VALUES:
+                break  # enough to refuse: no need to count the rest
+        active.discard(key)
+        sizes[key] = total
+        return total
+
+    try:
+        return size(value)
+    except RecursionError:  # a container in itself, or nested deeper than Python's stack
+        return None
 
 
 def _load_message(e: Exception) -> str:

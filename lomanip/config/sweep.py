@@ -23,10 +23,13 @@ degrees, sqrt, abs, min, max), or a list of such (for a vector field). Nothing h
 modules; ``lomanip.sweep`` expands a spec into runs and checks every run's config before anything runs.
 """
 
+import math
 import re
 from dataclasses import dataclass, field
 
 from lomanip.config.schema import ConfigError, Section, integer, num, numbers, require, sections
+
+MAX_RUNS = 100_000  # runs in one study (points x variants): more would take hours to expand and days to run
 
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -115,6 +118,10 @@ class SweepSpec(Section):
         else:
             require(self.random.samples == 0, "random.parameters", "must list the sampled parameters when "
                     "random.samples > 0", self.random.samples)
+        counts = [len(p.values) for p in self.grid] + ([self.random.samples] if self.random.parameters else [])
+        runs = math.prod(counts) * len(self.variants)
+        require(runs <= MAX_RUNS, "grid", f"the study has {runs} runs ({' x '.join(map(str, counts))} points x "
+                f"{len(self.variants)} variants); at most {MAX_RUNS} (split it into several studies)")
         dupes = sorted({n for n in names if names.count(n) > 1})
         require(not dupes, "grid", "parameter names must be unique", dupes)
         reserved = {"run", "variant", "seed", "config_hash", "fell", "fall_time", "fall_reason", "error",

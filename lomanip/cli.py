@@ -61,10 +61,20 @@ def _stem(scenario: str) -> str:
     return Path(scenario).stem
 
 
+def _out(args, default: str) -> str:
+    """``--out`` as given, or ``default`` when it is not given; an empty ``--out`` is an error (it would otherwise
+    write the default in the current directory without saying so)."""
+    if args.out is None:
+        return default
+    if not args.out.strip():
+        raise ConfigError(f"--out: empty; give a path (or leave --out out for the default {default})")
+    return args.out
+
+
 def cmd_plan(args) -> int:
     """Plan the CoM of a scenario with the PG alone (no robot) and plot it."""
     cfg = _load(args.scenario, args.set, args.duration)
-    out = check_output_dir(args.out or f"runs/{_stem(args.scenario)}_plan")
+    out = check_output_dir(_out(args, f"runs/{_stem(args.scenario)}_plan"))
     t0 = time.perf_counter()
     log = simulate_planner(cfg)
     wall = time.perf_counter() - t0
@@ -111,7 +121,7 @@ def cmd_run(args) -> int:
     figures."""
     cfg = _load(args.scenario, args.set, args.duration)
     name = _stem(args.scenario)
-    out = check_output_dir(args.out or f"runs/{name}")
+    out = check_output_dir(_out(args, f"runs/{name}"))
     progress = Progress(cfg.duration, name, "off" if args.quiet else ("bar" if args.progress else "auto"))
     with _StopOnSignals() as signals:
         _, m = run_scenario(cfg, out, progress=progress, plot=not args.no_plot, stop=signals.event)
@@ -140,7 +150,7 @@ def cmd_compare(args) -> int:
     if any(not label.strip() for label in labels):
         raise ConfigError(f"--labels: empty label in {args.labels!r}")
     default = Path(args.dirs[0]).parent / f"compare_{'_'.join(Path(d).name for d in args.dirs)}.png"
-    out = check_output_file(args.out or default)
+    out = check_output_file(_out(args, str(default)))
     logs = []
     for d in args.dirs:
         log = Log.load(d)
@@ -153,7 +163,7 @@ def cmd_compare(args) -> int:
 def cmd_diagram(args) -> int:
     """Write the scenario's closed-loop diagram as Graphviz source, and render it when `dot` is installed."""
     cfg = _load(args.scenario, [], None)
-    out = Path(args.out or "runs/diagrams")
+    out = Path(_out(args, "runs/diagrams"))
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: exists and is not a directory")
     if not 0 <= args.depth <= 10:
@@ -204,7 +214,7 @@ def cmd_sweep(args) -> int:
     """Run a study (grid or random samples over config fields, several variants) on Dask into a Parquet table."""
     _sweep_modules()
     spec = resolve_sweep_spec(args.spec)
-    out = Path(args.out or f"runs/sweeps/{spec.stem}")
+    out = Path(_out(args, f"runs/sweeps/{spec.stem}"))
     with _StopOnSignals() as signals:
         result = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler, keep_logs=args.keep_logs,
                            stop=signals.event)
@@ -223,7 +233,8 @@ def cmd_sweep(args) -> int:
 
 def cmd_sweep_plot(args) -> int:
     _sweep_modules()
-    print(plot_sweep(args.dir, x=args.x or "", y=args.y or "", metric=args.metric or "", path=args.out))
+    path = None if args.out is None else _out(args, "DIR/sweep.png")
+    print(plot_sweep(args.dir, x=args.x or "", y=args.y or "", metric=args.metric or "", path=path))
     for line in study_summary(args.dir):
         print(f"  {line}")
     return EXIT_OK

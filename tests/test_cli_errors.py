@@ -138,6 +138,14 @@ CASES = [
     ("plan-out-existing-file", ["plan", "plan_demo", "--out", "afile.txt"], "--out afile.txt: exists and is not"),
     ("diagram-out-file", ["diagram", "stand", "--out", "afile.txt"], "--out afile.txt: exists and is not a directory"),
     ("diagram-depth", ["diagram", "stand", "--out", "dia", "--depth", "-1"], "--depth: must be in [0, 10]"),
+    ("out-empty-run", [*STAND, "--out", ""], "--out: empty; give a path (or leave --out out for the default "
+     "runs/stand)"),
+    ("out-blank-run", [*STAND, "--out", "  "], "--out: empty"),
+    ("out-empty-plan", ["plan", "plan_demo", "--out", ""], "default runs/plan_demo_plan"),
+    ("out-empty-diagram", ["diagram", "stand", "--out", ""], "default runs/diagrams"),
+    ("out-empty-compare", ["compare", "runs/ok", "runs/ok", "--out", ""], "--out: empty"),
+    ("out-empty-sweep", ["sweep", "y/million.yaml", "--out", ""], "--out: empty"),
+    ("out-empty-sweep-plot", ["sweep-plot", "runs/ok", "--out", ""], "--out: empty"),
     # plot and compare
     ("plot-missing", ["plot", "nowhere"], "nowhere: not a run directory (no such directory)"),
     ("plot-file", ["plot", "afile.txt"], "afile.txt: not a run directory"),
@@ -257,7 +265,7 @@ def test_an_internal_error_says_it_is_a_bug_and_keeps_the_traceback(monkeypatch,
         path.unlink()
 
 
-# ---------------------------------------------------------------------------------------------------- streams, signals
+# -------------------------------------------------------------------------------------------------- streams, signals
 def _lomanip(*argv, **kwargs):
     return subprocess.Popen([sys.executable, "-m", "lomanip.cli", *argv], **kwargs)
 

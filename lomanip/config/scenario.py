@@ -13,7 +13,7 @@ from lomanip.config.models import RobotConfig
 from lomanip.config.objects import FloorConfig, ObjectConfig
 from lomanip.config.paths import DIAGRAMS_DIR
 from lomanip.config.plan import T_MAX, PlanConfig
-from lomanip.config.loading import load_typed
+from lomanip.config.loading import load_typed, parse_yaml
 from lomanip.config.schema import ConfigError, Section, num, require, sections
 from lomanip.config.sim import SimConfig
 
@@ -143,8 +143,8 @@ def _raw_mapping(path, data):
     """The file's top-level mapping, or None when it is not one (load_typed then reports what is wrong)."""
     try:
         text = Path(path).read_text(encoding="utf-8") if path is not None else data
-        out = yaml.safe_load(text)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        out = parse_yaml(text)  # bounded before a base is merged into it
+    except (OSError, UnicodeDecodeError, ConfigError):
         return None
     return out if isinstance(out, dict) else None
 

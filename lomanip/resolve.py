@@ -25,7 +25,8 @@ import math
 from pathlib import Path
 
 from lomanip.config.models import RobotModel
-from lomanip.config.scenario import ROBOT_FIELDS, ScenarioConfig, load_scenario, resolve_scenario_path
+from lomanip.config.scenario import (ROBOT_FIELDS, ScenarioConfig, absolute_models, load_scenario,
+                                    resolve_scenario_path)
 from lomanip.config.schema import ConfigError
 from lomanip.ik import TASK_KINDS
 from lomanip.objects import make_object
@@ -115,8 +116,9 @@ def resolve(cfg: ScenarioConfig) -> ScenarioConfig:
 
 def load_resolved(scenario: str | Path, sets=(), duration: float | None = None) -> ScenarioConfig:
     """The resolved scenario of a scenario name (in diagrams/) or YAML path, with the ``--set`` assignments ``sets``
-    and, when given, the duration ``duration`` [s]: what ``lomanip run`` and ``lomanip plan`` run."""
+    (a model file's relative path in them relative to the current directory) and, when given, the duration ``duration`` [s]: what ``lomanip run`` and ``lomanip plan`` run."""
     cfg = apply_overrides(load_scenario(resolve_scenario_path(str(scenario))), list(sets))
+    absolute_models(cfg, Path.cwd())  # a model file set by a relative path: relative to the current directory
     if duration is not None:
         cfg.duration = duration
         try:

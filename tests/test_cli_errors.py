@@ -13,7 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import importlib
+
 import lomanip.cli
+from cli_contract import CASE_FILES, assert_refused, snapshot
 from lomanip.cli import main
 
 STAND = ["run", "stand", "--quiet", "--no-plot"]
@@ -162,16 +165,6 @@ CASES = [
 ]
 
 
-def _snapshot(root: Path) -> dict:
-    out = {}
-    for dirpath, dirnames, filenames in os.walk(root):
-        for name in dirnames + filenames:
-            p = Path(dirpath) / name
-            st = p.lstat()
-            out[str(p.relative_to(root))] = (p.is_dir(), st.st_size, st.st_mtime_ns)
-    return out
-
-
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
     """A directory with a short run, a plan, bad scenario files, bad logs and things that are not outputs."""
@@ -214,23 +207,25 @@ def test_what_no_one_should_wait_for_is_refused_at_once(workdir, monkeypatch, ca
     capfd.readouterr()
 
 
-def test_there_are_at_least_forty_distinct_cases():
-    assert len({c[0] for c in CASES}) == len(CASES) >= 40
-    assert len({tuple(c[1]) for c in CASES}) == len(CASES)
+CASES_BEFORE_ISSUE_26 = 78  # the cases this file had when the campaign of issue 26 was filed
+
+
+def test_there_are_enough_distinct_cases():
+    """At least 50 distinct cases more than before issue 26, over this file and its siblings."""
+    cases = []
+    for name in CASE_FILES:
+        try:
+            cases += importlib.import_module(name).CASES
+        except ModuleNotFoundError:
+            continue
+    assert len({c[0] for c in cases}) == len(cases)
+    assert len({tuple(c[1]) for c in cases}) == len(cases)
+    assert len(cases) >= CASES_BEFORE_ISSUE_26 + 50, len(cases)
 
 
 @pytest.mark.parametrize("argv,names", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input_exits_2_with_one_line_and_touches_nothing(workdir, argv, names, capfd, monkeypatch):
-    monkeypatch.chdir(workdir)
-    before = _snapshot(workdir)
-    rc = main(argv)
-    out, err = capfd.readouterr()
-    assert rc == 2, (rc, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("lomanip: error: "), err
-    assert names in lines[0], lines[0]
-    assert "Traceback" not in out + err
-    assert _snapshot(workdir) == before
+def test_bad_input_exits_2_with_one_line_and_touches_nothing(workdir, argv, names, capfd):
+    assert_refused(workdir, argv, names, capfd)
 
 
 @pytest.mark.parametrize("argv,names", [
@@ -240,13 +235,13 @@ def test_bad_input_exits_2_with_one_line_and_touches_nothing(workdir, argv, name
 ])
 def test_the_installed_command_answers_in_one_line(workdir, argv, names):
     """The same contract from a new process (the console entry point), where nothing catches a traceback for us."""
-    before = _snapshot(workdir)
+    before = snapshot(workdir)
     proc = subprocess.run([sys.executable, "-m", "lomanip.cli", *argv], cwd=workdir, capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("lomanip: error: ") and names in lines[0], proc.stderr
-    assert _snapshot(workdir) == before
+    assert snapshot(workdir) == before
 
 
 def test_an_internal_error_says_it_is_a_bug_and_keeps_the_traceback(monkeypatch, capfd):

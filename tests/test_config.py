@@ -94,7 +94,7 @@ def test_defaults_are_valid_and_validation_does_not_change_them():
         ("object: {kind: cart, waypoints: [[0, 0, 0, 0], [-1, 0, 0, 0]]}", r"object\.waypoints\[1\]\[0\]: must be a finite"),
         ("object: {kind: cart, waypoints: [[1, 0, 0, 0], [1, 1, 0, 0]]}", r"object\.waypoints\[1\]\[0\]: times must "
                                                                            r"increase"),
-        ("object: {model: ../models/cart}", r"object\.model: must name a model file in models/"),
+        ("object: {model: ../models/cart}", r"object\.model: must name a model file \(a path to an existing \.yaml file\)"),
         ("object: {actual: {friction: 2.5}}", r"object\.actual\.friction: must be a finite number in \[0, 2\]"),
         ("plan: {left_hand: {frame: pelvis}}", r"plan\.left_hand\.frame: must be one of \['world', 'midpoint', 'object'\]"),
         ("robot: {name: nobody}", r"robot\.name: must name a model file in models/"),

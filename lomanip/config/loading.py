@@ -7,7 +7,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from lomanip.config.paths import MODELS_DIR
+from lomanip.config.paths import find_model, model_label
 from lomanip.config.schema import ConfigError, section_data
 
 LOAD_ERRORS = (RuntimeError, ValueError, TypeError, KeyError, AttributeError, IndexError, UnicodeDecodeError)
@@ -108,6 +108,16 @@ def _load_message(e: Exception) -> str:
     return text if len(text) <= 300 else text[:297] + "..."
 
 
-def load_model(schema, name: str):
-    """models/<name>.yaml into ``schema``, validated."""
-    return load_typed(schema, MODELS_DIR / f"{name}.yaml", name=f"models/{name}.yaml")
+def model_file(ref: str) -> tuple[Path, str]:
+    """The model file of the reference ``ref`` (a name or a path: lomanip.config.paths) and how messages name it; a
+    ConfigError when there is none."""
+    path = find_model(ref)
+    if path is None:
+        raise ConfigError(f"no model file {ref!r} (a name in the model folders, or a path to a .yaml file)")
+    return path, model_label(path)
+
+
+def load_model(schema, ref: str):
+    """The model file of ``ref`` (a name or a path) into ``schema``, validated; the errors name the file."""
+    path, label = model_file(ref)
+    return load_typed(schema, path, name=label)

@@ -3,12 +3,12 @@
 
 
 from dataclasses import dataclass, field
+from pathlib import PurePosixPath
 from typing import Optional
 
 import numpy as np
 
 from lomanip.config.controller import DT_MAX, DT_MIN
-from lomanip.config.paths import MODELS_DIR
 from lomanip.config.schema import Section, join, mapping, model_name, num, require, rows, sections, vector
 from lomanip.layouts import FEET, HANDS
 
@@ -18,7 +18,7 @@ class RobotConfig(Section):
     """Which robot (``name``: models/<name>.yaml) and what the controller assumes of it. ``mass`` 0 and a null CoP
     region mean: the robot model's."""
 
-    name: str = model_name("", lambda: MODELS_DIR, optional=True)  # models/<name>.yaml; "": the default robot
+    name: str = model_name("", optional=True)  # models/<name>.yaml; "": the default robot
     mass: float = num(0.0, 0.0, 1000.0, "kg")
     # CoP region of each sole, about the sole frame; null: the robot model's
     sole_half_length: Optional[float] = num(None, 0.0, 0.5, "m", lo_open=True, optional=True)
@@ -58,17 +58,34 @@ class HandModel(SensorLinkModel):
 
 @dataclass
 class UrdfSource(Section):
-    """Where the robot's URDF comes from: a file of an installed Python distribution (never copied into this
-    repository), ``path`` relative to the distribution's root. ``extra``: the lomanip install extra that brings it
-    (``pip install 'lomanip[EXTRA]'``), "" when lomanip's own dependencies do."""
+    """Where the robot's URDF comes from: either a file of an installed Python distribution (never copied into this
+    repository), ``path`` relative to the distribution's root and one of its files, with ``extra`` the lomanip install
+    extra that brings it (``pip install 'lomanip[EXTRA]'``, "" when lomanip's own dependencies do); or ``file``, a
+    URDF in the model file's own folder (or below it), relative to that folder. Neither climbs out (no ``..``, not
+    absolute)."""
 
     distribution: str = ""
     path: str = ""
     extra: str = ""
+    file: str = ""
 
     def check(self, path: str) -> None:
-        require(bool(self.distribution) and bool(self.path), path, "must give the distribution and the path",
-                [self.distribution, self.path])
+        if self.file:
+            require(not self.distribution and not self.path, path, "must give either file or the distribution and "
+                    "the path, not both", [self.file, self.distribution, self.path])
+        else:
+            require(bool(self.distribution) and bool(self.path), path, "must give the distribution and the path (or "
+                    "file, beside the model file)", [self.distribution, self.path])
+        for name in ("path", "file"):
+            value = getattr(self, name)
+            require(not value or inside(value), join(path, name), "must be a relative path that stays inside "
+                    + ("the distribution" if name == "path" else "the model file's folder") + " (no '..')", value)
+
+
+def inside(relative: str) -> bool:
+    """Whether the path ``relative`` stays inside the folder it is relative to: not absolute, no ``..``, no ``~``."""
+    p = PurePosixPath(relative.replace("\\", "/"))
+    return not p.is_absolute() and ".." not in p.parts and not relative.startswith("~")
 
 
 @dataclass

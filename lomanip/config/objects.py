@@ -5,7 +5,6 @@ import re
 from dataclasses import dataclass, field
 from typing import Optional
 
-from lomanip.config.paths import MODELS_DIR
 from lomanip.config.plan import T_MAX, X_MAX
 from lomanip.config.schema import Section, mapping, model_name, num, require, rows, sections, vector
 
@@ -52,7 +51,7 @@ class ObjectConfig(Section):
     are ramped in over ``force_ramp`` seconds where the kind says so."""
 
     kind: str = "none"
-    model: str = model_name("", lambda: MODELS_DIR, optional=True)
+    model: str = model_name("", optional=True)
     actual: ObjectParamsConfig = field(default_factory=ObjectParamsConfig)
     expected: ObjectParamsConfig = field(default_factory=ObjectParamsConfig)
     params: dict[str, float] = mapping(num(0.0, -1.0e6, 1.0e6), max_items=100)

@@ -1,6 +1,7 @@
 """A scenario: the top-level schema of diagrams/*.yaml, its cross-section rules, and loading, dumping and naming."""
 
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -11,7 +12,7 @@ from lomanip.config.controller import (DT_MAX, ControllerConfig, FootDampingConf
                                       PgConfig, StConfig, WrenchQpConfig)
 from lomanip.config.models import RobotConfig
 from lomanip.config.objects import FloorConfig, ObjectConfig
-from lomanip.config.paths import DIAGRAMS_DIR
+from lomanip.config.paths import DIAGRAMS_DIR, absolute_model_ref
 from lomanip.config.plan import T_MAX, PlanConfig
 from lomanip.config.loading import load_typed, parse_yaml
 from lomanip.config.schema import ConfigError, Section, num, require, sections
@@ -127,16 +128,54 @@ def validate(cfg: ScenarioConfig) -> ScenarioConfig:
 
 
 # ---------------------------------------------------------------------------------------------------- loading
+MAX_BASE_DEPTH = 16  # scenarios in a chain of ``base:`` (each is loaded and checked on its own)
+
+
 def load_scenario(path: str | Path | None = None, data: str | None = None) -> ScenarioConfig:
     """Load and validate a scenario from a YAML file (or a YAML string). A top-level ``base: NAME`` makes it extend
     the scenario NAME (a name in diagrams/, or a path, relative to the extending file's folder): the base's fields,
-    with this file's on top (mappings merged key by key, any other value replaced)."""
+    with this file's on top (mappings merged key by key, any other value replaced), at most MAX_BASE_DEPTH deep. A
+    model file given as a relative path (``robot.name``, ``object.model``) is relative to the folder of the file that
+    gives it (the current directory for a YAML string)."""
     raw = _raw_mapping(path, data)
-    if raw is None or "base" not in raw:
+    if raw is None:
         return load_typed(ScenarioConfig, path, data)
-    merged = _with_bases(raw, str(path) if path is not None else "the scenario", [])
+    moved = _absolute_models(raw, Path(path).parent if path is not None else Path.cwd())
+    if "base" not in raw and not moved:
+        return load_typed(ScenarioConfig, path, data)
+    merged = _with_bases(raw, str(path) if path is not None else "the scenario", []) if "base" in raw else raw
     return load_typed(ScenarioConfig, data=yaml.safe_dump(merged, sort_keys=False),
                       name=str(path) if path is not None else None)
+
+
+def _model_fields() -> tuple[tuple[str, str], ...]:
+    """(section, field) of every model-file field of a scenario (``schema.model_name``)."""
+    out = []
+    for s in dataclasses.fields(ScenarioConfig):
+        section = s.default_factory() if s.default_factory is not dataclasses.MISSING else None
+        if dataclasses.is_dataclass(section):
+            out += [(s.name, f.name) for f in dataclasses.fields(section) if "model_ref" in f.metadata]
+    return tuple(out)
+
+
+def absolute_models(cfg: ScenarioConfig, folder: Path) -> ScenarioConfig:
+    """``cfg`` with its model files given as relative paths made absolute against ``folder`` (in place)."""
+    for section, name in _model_fields():
+        part = getattr(cfg, section)
+        setattr(part, name, absolute_model_ref(getattr(part, name), folder))
+    return cfg
+
+
+def _absolute_models(raw: dict, folder: Path) -> bool:
+    """The raw mapping's model files given as relative paths made absolute against ``folder``; whether any was."""
+    moved = False
+    for section, name in _model_fields():
+        part = raw.get(section)
+        if isinstance(part, dict) and name in part:
+            new = absolute_model_ref(part[name], folder)
+            moved |= new != part[name]
+            part[name] = new
+    return moved
 
 
 def _raw_mapping(path, data):
@@ -153,6 +192,9 @@ def _with_bases(raw: dict, where: str, chain: list) -> dict:
     base = raw.pop("base")
     if not isinstance(base, str) or not base:
         raise ConfigError(f"{where}: base: must name a scenario, got {base!r}")
+    if len(chain) >= MAX_BASE_DEPTH:
+        raise ConfigError(f"{where}: base: a chain of more than {MAX_BASE_DEPTH} bases (through "
+                          f"{[p.stem for p in chain[:3]]} ...): at most {MAX_BASE_DEPTH}")
     here = Path(where).parent if where != "the scenario" else Path.cwd()
     try:
         beside = here / base
@@ -165,6 +207,7 @@ def _with_bases(raw: dict, where: str, chain: list) -> dict:
     if parent is None:
         load_typed(ScenarioConfig, base_path)  # raises naming what is wrong with the base
         parent = {}
+    _absolute_models(parent, base_path.parent)
     if "base" in parent:
         parent = _with_bases(parent, str(base_path), chain + [base_path.resolve()])
     try:  # a base must be a valid scenario by itself: its errors name its own file

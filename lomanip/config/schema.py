@@ -17,10 +17,11 @@ naming the field's YAML path and its allowed range. Nothing here imports Drake o
 
 import dataclasses
 import math
-import re
 import typing
 from dataclasses import dataclass, field
 from typing import Any, Sequence
+
+from lomanip.config.paths import MODEL_PATH_ENV, find_model, folder_label, is_model_path, model_dirs, model_names
 
 
 class ConfigError(ValueError):
@@ -125,13 +126,12 @@ def choice(default: str, options: Sequence[str]):
     return field(default=default, metadata={"choices": tuple(options)})
 
 
-NAME_PATTERN = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*$")
 
 
-def model_name(default: str, directory_fn, optional: bool = False):
-    """The stem of a YAML file in the directory ``directory_fn()`` returns (e.g. models/): a plain name, no path
-    (``optional``: or "", for a default chosen elsewhere)."""
-    return field(default=default, metadata={"model_dir": directory_fn, "optional": optional})
+def model_name(default: str, optional: bool = False):
+    """A model file: a name (looked up in ``$LOMANIP_MODEL_PATH``'s folders, then models/) or a path to a ``.yaml``
+    file (lomanip.config.paths; ``optional``: or "", for a default chosen elsewhere)."""
+    return field(default=default, metadata={"model_ref": True, "optional": optional})
 
 
 def sections(factory=list, max_items: int = 1000):
@@ -277,13 +277,17 @@ def _check_value(path: str, value, meta: dict) -> None:
         _check_number(path, value, meta["range"], meta.get("integer", False))
     elif "choices" in meta:
         require(value in meta["choices"], path, f"must be one of {list(meta['choices'])}", value)
-    elif "model_dir" in meta:
+    elif "model_ref" in meta:
         if value == "" and meta.get("optional"):
             return
-        directory = meta["model_dir"]()
-        names = sorted(p.stem for p in directory.glob("*.yaml"))
-        require(isinstance(value, str) and bool(NAME_PATTERN.match(value)) and value in names, path,
-                f"must name a model file in {directory.name}/ (one of {names})", value)
+        if isinstance(value, str) and is_model_path(value):
+            require(find_model(value) is not None, path, "must name a model file (a path to an existing .yaml file)",
+                    value)
+        else:
+            names, dirs = model_names(), ", ".join(folder_label(d) for d in model_dirs())
+            require(find_model(value) is not None, path,
+                    f"must name a model file in {dirs} (one of {names}; ${MODEL_PATH_ENV} adds folders) or be a "
+                    "path to a .yaml file", value)
 
 
 def validate_section(obj, path: str = "") -> None:

@@ -53,17 +53,16 @@ def urdf_effort_limits(model: RobotModel) -> dict:
 def robot_urdf_text(model: RobotModel) -> str:
     """The robot's URDF edited for Drake (see the module docstring), its links and joints checked against the model
     (ConfigError naming the model file and the field)."""
-    return _edited_urdf(model_key(model), getattr(model, "source", "the robot model"))
+    return _edited_urdf(model_key(model), getattr(model, "source", "the robot model"), str(urdf_path(model)))
 
 
 @functools.lru_cache(maxsize=None)
-def _edited_urdf(model_yaml: str, where: str) -> str:
+def _edited_urdf(model_yaml: str, where: str, src: str) -> str:
     model = yaml_load_typed(schema=RobotModel, data=model_yaml)
 
     def bad(field: str, what: str):
         raise ConfigError(f"{where}: {field}: {what}")
 
-    src = str(urdf_path(model))
     root = ET.fromstring(ET.tostring(_urdf_root(src)))
     links = {link.get("name"): link for link in root.findall("link")}
     for link in links.values():

@@ -1,7 +1,8 @@
 """``--set key=value`` overrides of a scenario config, checked before anything is built.
 
 ``key`` is a dotted field path, with list indices where a field is a list (``st.k_p``, ``plan.midpoint``,
-``floor.regions[1].friction``, ``object.waypoints[2][0]``). ``value`` is one value of that field's type: a number,
+``floor.regions[1].friction``, ``object.waypoints[2][0]``, and a mapping's entry, added or replaced:
+``object.params.flange_radius``). ``value`` is one value of that field's type: a number,
 true or false, a string (taken verbatim), a list (``[0.1, 0.2, 0.0]``), or for a list of sections a list of mappings.
 It is parsed on its own, so it can never set any field but the one its key names.
 """
@@ -49,20 +50,27 @@ def _parse_key(key: str) -> list[tuple[str, list[int]]]:
 
 def _locate(cfg: ScenarioConfig, key: str):
     """The container of the field ``key`` names, how to set it, and its type."""
-    obj, path = cfg, []
+    obj, obj_type, path = cfg, ScenarioConfig, []
     tokens = _parse_key(key)
     for n, (name, indices) in enumerate(tokens):
         where = ".".join(path) or "the top level"
-        if not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)):
+        mapping_type, _ = unwrap_optional(obj_type)
+        if isinstance(obj, dict) and typing.get_origin(mapping_type) is dict:  # a mapping's entry: added or replaced
+            t = typing.get_args(mapping_type)[1]
+            if name not in obj and n < len(tokens) - 1:
+                raise ConfigError(f"--set {key}: {where} has no entry {name!r} (it has {sorted(obj)})")
+            child = obj.get(name)
+        elif not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)):
             raise ConfigError(f"--set {key}: {where} is {type_name(type(obj))}, it has no field {name!r}")
-        if name not in _field_names(obj):
+        elif name not in _field_names(obj):
             old = ".".join(path + [name])
             moved = f" (it is {MOVED_FIELDS[old]} now)" if old in MOVED_FIELDS else ""
             raise ConfigError(f"--set {key}: unknown key {name!r} in {where}{moved}; allowed: {_field_names(obj)}")
-        t = typing.get_type_hints(type(obj))[name]
+        else:
+            t = typing.get_type_hints(type(obj))[name]
+            child = getattr(obj, name)
         path.append(name)
         parent, setter_key = obj, name
-        child = getattr(obj, name)
         for i in indices:
             t, _ = unwrap_optional(t)
             if typing.get_origin(t) is not list or child is None:
@@ -76,7 +84,7 @@ def _locate(cfg: ScenarioConfig, key: str):
         last = n == len(tokens) - 1
         if last:
             return parent, setter_key, t
-        obj = child
+        obj, obj_type = child, t
     raise ConfigError(f"--set {key}: empty key")
 
 
@@ -100,7 +108,7 @@ def _parse_value(key: str, text: str, t):
 def _assign(cfg: ScenarioConfig, key: str, text: str) -> None:
     parent, name, t = _locate(cfg, key)
     value = _parse_value(key, text, t)
-    if isinstance(parent, list):
+    if isinstance(parent, (list, dict)):
         parent[name] = value
     else:
         setattr(parent, name, value)

@@ -13,12 +13,14 @@ from pydrake.systems.primitives import ConstantValueSource
 
 from lomanip.config import load_scenario, resolve_scenario_path
 from lomanip.objects import make_object
+from lomanip.overrides import apply_overrides
 from lomanip.objects.floor import add_regions, regions_of
 
 
-def bobbin_alone(force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0)):
-    """The bobbin and its yoke on the floor, a constant wrench on the yoke at the axle's centre."""
-    cfg = load_scenario(resolve_scenario_path("bobbin_rolling"))
+def bobbin_alone(force=(0.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0), sets=()):
+    """The bobbin and its yoke on the floor, a constant wrench on the yoke at the axle's centre (``sets``: --set
+    assignments on the bobbin_rolling scenario)."""
+    cfg = apply_overrides(load_scenario(resolve_scenario_path("bobbin_rolling")), list(sets))
     bobbin = make_object(cfg)
     b = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001, discrete_contact_approximation="sap"), b)
@@ -62,6 +64,31 @@ def test_turning_the_bobbin_in_place_takes_the_torque_the_rims_friction_predicts
     alpha = rate(sim, plant, yoke, 0.3, 1.3, lambda V: V.rotational()[2])
     assert applied - inertia * alpha == pytest.approx(needed, rel=0.10)
     assert needed == pytest.approx(0.25 * 64.0 * 9.80665 * 0.5 / 2, rel=1e-9)  # 39 N m for the shipped model
+
+
+@pytest.mark.parametrize("radius", [0.55, 0.7])
+def test_the_flange_radius_set_in_params_is_the_plans_and_the_plants(radius):
+    """``object.params.flange_radius``: the planned axle and handles rise with it, and the plant's bobbin rolls
+    2 pi R per turn, with the acceleration its new inertia gives."""
+    sets = [f"object.params={{flange_radius: {radius}}}"]
+    bobbin, sim, plant, yoke = bobbin_alone(force=(20.0, 0.0, 0.0), sets=sets)
+    assert bobbin.model.flange_radius == radius and bobbin.height == radius
+    t = np.array([0.0, 10.0])
+    pose = bobbin.planned_pose(t, None)
+    np.testing.assert_allclose(pose[:, 2], radius)  # the axle's height
+    handle = pose[0, :3] + bobbin.grasp_points()["left"]
+    assert handle[2] == pytest.approx(radius + 0.45)  # the yoke's handles, 0.45 m above the axle
+    ctx = plant.GetMyContextFromRoot(sim.get_mutable_context())
+    axle = plant.GetJointByName("axle")
+    sim.AdvanceTo(0.3)
+    x0, a0 = plant.EvalBodyPoseInWorld(ctx, yoke).translation()[0], axle.get_angle(ctx)
+    sim.AdvanceTo(2.3)
+    (x1, _, z), a1 = plant.EvalBodyPoseInWorld(ctx, yoke).translation(), axle.get_angle(ctx)
+    assert x1 - x0 > 0.3
+    assert z == pytest.approx(radius, abs=0.01)  # on its rims, sunk by the contact's compliance (6 mm)
+    assert (x1 - x0) / (a1 - a0) == pytest.approx(z, rel=0.003)  # rolled, not slid: the axle height per radian
+    accel = rate(sim, plant, yoke, 2.3, 3.3, lambda V: V.translational()[0])
+    assert accel == pytest.approx(bobbin.rolling_acceleration(20.0), rel=0.05)
 
 
 @pytest.mark.slow

@@ -16,7 +16,7 @@ from pydrake.common.value import Value
 from lomanip.config import ConfigError, FloorConfig, FloorRegionConfig, load_scenario, resolve_scenario_path
 from lomanip.diagram import build_closed_loop, scenario_setup
 from lomanip.dynamics import GRAVITY
-from lomanip.footsteps import StepLimits, relative_pose
+from lomanip.footsteps import FootstepPlanError, StepLimits, relative_pose
 from lomanip.objects import make_object
 from lomanip.objects.floor import (ContactSpec, add_regions, check_regions, combined_friction, region_friction,
                                    set_region_friction)
@@ -146,7 +146,7 @@ CART_YAML = "object: {kind: cart, waypoints: [[1, 0.65, 0, 0], [4, 1.0, 0, 0]]}\
      r"object\.grasp\.force_stiffness: must be a finite number in \[0, 1e6\] N/m"),
     ("object: {kind: cart, actual: {mass: 0}}", r"object\.actual\.mass: must be a finite number in \(0, 1000\] kg"),
     ("object: {kind: cart-2}", r"object\.kind: must be a kind's name"),
-    ("object: {kind: cart, model: ../cart}", r"object\.model: must name a model file in models/"),
+    ("object: {kind: cart, model: ../cart}", r"object\.model: must name a model file"),
 ])
 def test_bad_object_configs_name_the_field(yaml, match):
     with pytest.raises(ConfigError, match=match):
@@ -180,3 +180,49 @@ def test_a_region_friction_the_objects_contacts_cannot_reach_is_a_config_error()
     with pytest.raises(ConfigError, match=r"floor\.regions: region 'a' asks for an effective friction 0\.5; .* < 0\.4"):
         check_regions(regions, FloorConfig(regions=regions), ContactSpec(0.2, 1e5, 0.0), "floor.regions")
 
+
+
+def test_whole_turns_are_turns_and_a_turn_too_fast_for_the_feet_is_refused():
+    """Waypoint yaws are taken as given: 0 -> 720 deg is two turns (it once wrapped to none), a start at 380 deg is
+    20 deg (the feet start there), and the feet, sampled once a step, cannot alias a whole turn into none."""
+    traj = WaypointTrajectory(yaw_of_deg([[0.0, 0.0, 0.0, 0.0], [200.0, 0.0, 0.0, 720.0]]))
+    np.testing.assert_allclose(traj.pose([100.0, 200.0])[:, 2], [2 * np.pi, 4 * np.pi])
+    np.testing.assert_allclose(yaw_of_deg([[0, 0, 0, 380.0], [1, 0, 0, 400.0]])[:, 3], np.radians([20.0, 40.0]))
+    np.testing.assert_allclose(yaw_of_deg([[0, 0, 0, -190.0], [1, 0, 0, 170.0]])[:, 3], np.radians([170.0, 530.0]))
+    # two turns in 200 s: the feet turn twice, in steps within the limits (the lateral ones loosened: turning in
+    # place around the cart swings the feet sideways)
+    loose = StepLimits(max_lateral=1.0, min_width=-10.0)
+    plan = follow_footsteps(traj, 0.65, 1.0, 1.0, 0.2, 0.05, loose, 0.02)
+    feet = plan.feet_before_step()
+    for foot in ("left", "right"):  # each foot, step by step
+        turned = sum(relative_pose(a[foot], b[foot])[2] for a, b in zip(feet, feet[1:]))
+        assert turned == pytest.approx(4 * np.pi, abs=1e-6)
+    # two turns in 2 s: a step would turn the feet a whole turn, which the wrapped check saw as none
+    fast = WaypointTrajectory(yaw_of_deg([[2.0, 0.65, 0.0, 0.0], [4.0, 0.65, 0.0, 720.0]]))
+    with pytest.raises(FootstepPlanError, match=r"footstep 1 .*the feet would turn 360\.0 deg in one step") as e:
+        follow_footsteps(fast, 0.65, 1.0, 1.0, 0.2, 0.05, loose, 0.02)
+    assert e.value.quantity == "yaw"
+
+
+def test_waypoints_all_at_one_pose_hold_it():
+    """A cart that rests throughout stays at its waypoint (it was planned, and placed, at the origin)."""
+    traj = WaypointTrajectory(yaw_of_deg([[2.0, 0.65, 0.1, 30.0], [4.0, 0.65, 0.1, 30.0]]))
+    np.testing.assert_allclose(traj.pose([0.0, 3.0, 9.0]), [[0.65, 0.1, np.radians(30.0)]] * 3)
+    assert not traj.velocity([0.0, 3.0]).any() and not traj.acceleration([3.0]).any()
+    rest = "object: {kind: cart, waypoints: [[2, 0.65, 0.1, 30], [4, 0.65, 0.1, 30]]}"
+    cart = make_object(load_scenario(data=rest))
+    np.testing.assert_allclose(cart.start_midpoint()[:2], [0.65 - 0.65 * math.cos(math.radians(30)),
+                                                           0.1 - 0.65 * math.sin(math.radians(30))])
+
+
+def test_a_cart_needs_a_floor_region_or_terrain_under_its_pads_all_the_way():
+    regions = "floor: {regions: [{name: a, center: [1.0, 0.0], size: [2.0, 2.0], friction: 0.1}]"
+    ok = f"object: {{kind: cart, waypoints: [[2, 0.1, 0, 0], [6, 1.0, 0, 0]]}}\n{regions}}}"
+    assert make_object(load_scenario(data=ok)) is not None  # the pads reach x = 1.82 <= 2
+    off = ok.replace("[6, 1.0, 0, 0]", "[6, 1.5, 0, 0]")  # the front pads leave the region at x > 2
+    with pytest.raises(ConfigError, match=r"floor\.regions: no floor region or terrain under the cart's floor "
+                                          r"contact 2 at \[2\.0\d*, 0\.37\] m"):
+        make_object(load_scenario(data=off))
+    # a terrain piece under the front pads' way is floor too
+    terrain = off.replace("}]}", "}], terrain: [{name: ramp, center: [2.5, 0.0], size: [1.0, 2.0], height: 0.01}]}")
+    assert make_object(load_scenario(data=terrain)) is not None

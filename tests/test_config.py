@@ -143,6 +143,19 @@ def test_overrides_set_one_field_each():
     assert out.floor.regions[0] == cart.floor.regions[0] and cart.object.actual.mass is None
 
 
+def test_overrides_add_or_replace_a_mappings_entry():
+    """``--set SECTION.MAPPING.KEY=VALUE`` sets that entry alone (the others kept); the mapping's own rules (its
+    value type, the kind's allowed keys) still apply."""
+    bobbin = load_scenario(resolve_scenario_path("bobbin_rolling"))
+    out = apply_overrides(bobbin, ["object.params.flange_radius=0.7", "object.params.core_radius=0.2"])
+    assert out.object.params == {**bobbin.object.params, "flange_radius": 0.7, "core_radius": 0.2}
+    assert "flange_radius" not in bobbin.object.params
+    with pytest.raises(ConfigError, match=r"object\.params\.flange_radius: expected a number, got 'wide'"):
+        apply_overrides(bobbin, ["object.params.flange_radius=wide"])
+    with pytest.raises(ConfigError, match=r"object\.params has no entry 'flange_radius'"):
+        apply_overrides(bobbin, ["object.params.flange_radius.x=1"])
+
+
 @pytest.mark.parametrize("item,match", [
     ("st.k_p=1.5, k_i: 7", r"--set st\.k_p=1\.5, k_i: 7: st\.k_p: expected a number, got \{'1\.5, k_i': 7\}"),
     ("pg.kapa=one", r"unknown key 'kapa' in pg; allowed: \['horizon'"),

@@ -1,9 +1,12 @@
 """The ``object:`` and ``floor:`` sections: the manipulated object (any kind: lomanip.objects) with its actual and
 expected parameters, its planned motion and grasp; the floor regions it touches and their friction."""
 
+import dataclasses
 import re
 from dataclasses import dataclass, field
 from typing import Optional
+
+import numpy as np
 
 from lomanip.config.plan import T_MAX, X_MAX
 from lomanip.config.schema import Section, mapping, model_name, num, require, rows, sections, vector
@@ -11,12 +14,43 @@ from lomanip.config.schema import Section, mapping, model_name, num, require, ro
 FRICTION_MAX = 2.0  # an effective object-floor coefficient above 2 is no floor
 KIND_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 DEFAULT_REGION = "floor"  # the one region of a floor with no regions given
+MOTION_FIELDS = ("waypoints", "follow_distance", "offset", "force_ramp")  # of ObjectConfig: how the object moves
+INERTIA_TOLERANCE = 1e-9  # relative: a flat plate's Izz = Ixx + Iyy holds up to rounding
+
+
+def inertia_matrix(v) -> np.ndarray:
+    """[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] -> the symmetric 3x3 matrix."""
+    xx, yy, zz, xy, xz, yz = (float(a) for a in v)
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def check_inertia(path: str, v) -> None:
+    """``v`` [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] is a body's inertia about its CoM: positive definite, and its principal
+    moments satisfy the triangle inequality (each at most the sum of the other two: Ixx + Iyy >= Izz and so on, as
+    Ixx + Iyy - Izz = 2 sum m z^2), as Drake's SpatialInertia requires."""
+    moments = np.linalg.eigvalsh(inertia_matrix(v))
+    shown = ", ".join(f"{m:.4g}" for m in moments)
+    require(moments[0] > 0.0, path, f"must be positive definite (its principal moments [{shown}] kg m^2 must all be "
+            "> 0)", v)
+    a, b, c = moments
+    require(a + b >= c * (1.0 - INERTIA_TOLERANCE), path, f"must satisfy the triangle inequality (each principal "
+            f"moment at most the sum of the other two, as Ixx + Iyy >= Izz): {a:.4g} + {b:.4g} < {c:.4g} kg m^2", v)
+
+
+def changed_fields(value, default, path: str) -> list[str]:
+    """The YAML paths (under ``path``) where ``value`` differs from ``default`` (sections compared field by
+    field)."""
+    if not (dataclasses.is_dataclass(value) and dataclasses.is_dataclass(default)):
+        return [] if value == default else [path]
+    return [q for f in dataclasses.fields(value)
+            for q in changed_fields(getattr(value, f.name), getattr(default, f.name), f"{path}.{f.name}")]
 
 
 @dataclass
 class ObjectParamsConfig(Section):
     """Physical parameters of the object; a field left null takes the model's value (``object.actual``) or the actual
-    value (``object.expected``)."""
+    value (``object.expected``). Which of them a kind uses, it declares (lomanip.objects.base); the others are
+    refused."""
 
     mass: Optional[float] = num(None, 0.0, 1000.0, "kg", lo_open=True, optional=True)
     com: Optional[list[float]] = vector(None, -10.0, 10.0, "m", n=3, optional=True)  # in the object frame
@@ -25,6 +59,10 @@ class ObjectParamsConfig(Section):
     inertia: Optional[list[float]] = vector(None, -1.0e3, 1.0e3, "kg m^2", n=6, optional=True)
     # effective object-floor friction coefficient; in ``actual``, it replaces every floor region's friction
     friction: Optional[float] = num(None, 0.0, FRICTION_MAX, optional=True)
+
+    def check(self, path: str) -> None:
+        if self.inertia is not None:
+            check_inertia(f"{path}.inertia", self.inertia)
 
 
 @dataclass

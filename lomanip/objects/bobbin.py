@@ -25,11 +25,11 @@ from pydrake.geometry import Cylinder
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.tree import RevoluteJoint, RotationalInertia, SpatialInertia
 
-from lomanip.config.schema import Section, num, rows
+from lomanip.config.schema import Section, join, num, require, rows
 from lomanip.dynamics import GRAVITY
 from lomanip.layouts import HANDS
 from lomanip.metrics import zmp_in_support_ratio
-from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles
+from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles, params_from_model
 from lomanip.objects.floor import ContactSpec, contact_properties
 from lomanip.objects.registry import register
 from lomanip.spatial import rotation_rpy
@@ -58,13 +58,34 @@ class BobbinModel(Section):
     handle_points: list[list[float]] = rows([[-0.6, 0.25, 0.45], [-0.6, -0.25, 0.45]], 3, -5.0, 5.0, "m",
                                             min_rows=2, max_rows=2)  # left, right, in the yoke frame
 
+    def check(self, path: str) -> None:
+        """A bobbin that can be built: the core inside its flanges, the flanges apart, the yoke's handles beyond the
+        rims (the hands hold the yoke around the flanges, not inside them)."""
+        R = self.flange_radius
+        require(self.core_radius < R, join(path, "core_radius"), f"must be less than flange_radius {R:g} m (the core "
+                "lies inside its flanges)", self.core_radius)
+        require(self.flange_thickness < self.flange_spacing, join(path, "flange_thickness"), "must be less than "
+                f"flange_spacing {self.flange_spacing:g} m (centre to centre: the flanges would overlap)",
+                self.flange_thickness)
+        reach = min(float(np.hypot(p[0], p[2])) for p in self.handle_points)
+        require(R < reach, join(path, "flange_radius"), f"must be less than the handles' distance {reach:.3f} m from "
+                "the axle (handle_points: the yoke holds them beyond the rims)", R)
+
 
 @register
 class Bobbin(FollowedObject):
+    """Its geometry (``BobbinParams``) can be set in ``object.params``; ``object.actual`` / ``expected`` set its
+    mass and rim-floor friction."""
+
     kind = "bobbin"
     model_schema = BobbinModel
     default_model = "bobbin"
+    params_schema = params_from_model(BobbinModel, "flange_radius", "flange_thickness", "flange_spacing",
+                                      "core_radius", "flange_mass_fraction",
+                                      doc="The bobbin's geometry in object.params (null: models/bobbin.yaml's).")
     rests_on_floor = True
+    actual_fields = ("mass", "friction")  # its inertia follows from the mass and the geometry
+    expected_fields = ("mass", "friction")
 
     def __init__(self, scenario):
         super().__init__(scenario)
@@ -74,6 +95,16 @@ class Bobbin(FollowedObject):
         m = self.model
         return ObjectParams(m.mass, np.zeros(3), np.array([2 * m.flange_radius, m.flange_spacing, 2 * m.flange_radius]),
                             None, m.floor_friction)
+
+    def held_inertia(self):
+        """The hands hold the yoke (its CoM on the axle)."""
+        m = self.model
+        return m.yoke_mass, np.zeros(3), m.yoke_mass * m.yoke_gyration_radius**2 * np.eye(3)
+
+    def floor_points(self) -> np.ndarray:
+        """The rims' contacts, under the axle at each flange."""
+        w = self.model.flange_spacing
+        return np.array([[0.0, w / 2], [0.0, -w / 2]])
 
     # ------------------------------------------------------------------ the model
     def inertia(self, mass: float) -> tuple[float, float]:

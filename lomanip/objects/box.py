@@ -11,10 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lomanip.config.schema import Section, num, rows, vector
+from lomanip.config.schema import Section, join, num, require, rows, vector
 from lomanip.dynamics import GRAVITY
 from lomanip.layouts import HANDS
-from lomanip.objects.base import ManipulatedObject, ObjectParams, PlantHandles
+from lomanip.objects.base import (GRASP_SURFACE_TOLERANCE, ManipulatedObject, ObjectParams, PlantHandles, box_excess,
+                                  shown)
 from lomanip.objects.planning import compose_poses, planar_to_pose, pose_derivatives
 from lomanip.objects.registry import register
 from lomanip.spatial import rotation_rpy
@@ -31,16 +32,44 @@ class BoxModel(Section):
     grasp_points: list[list[float]] = rows([[0.0, 0.2, 0.0], [0.0, -0.2, 0.0]], 3, -5.0, 5.0, "m", min_rows=2,
                                            max_rows=2)  # left, right
 
+    def check(self, path: str) -> None:
+        check_box(join(path, "grasp_points"), join(path, "com"), self.grasp_points, self.com, self.size)
+
+
+def check_box(grasp_field: str, com_field: str, grasp_points, com, size) -> None:
+    """The grasp points on the surface of a box of ``size`` (within GRASP_SURFACE_TOLERANCE) and the CoM inside it;
+    the errors name ``grasp_field`` or ``com_field``."""
+    excess = box_excess(grasp_points, np.zeros(3), size)
+    for i, e in enumerate(excess):
+        require(abs(e) <= GRASP_SURFACE_TOLERANCE, grasp_field,
+                f"grasp point {i} {shown(grasp_points[i])} must be on the surface of the "
+                f"{shown(size)} m box (within {GRASP_SURFACE_TOLERANCE} m): it is {abs(e):.3f} m "
+                f"{'outside' if e > 0 else 'inside'} it")
+    require(box_excess([com], np.zeros(3), size)[0] <= 0.0, com_field,
+            f"the CoM {shown(com)} must lie inside the {shown(size)} m box")
+
 
 @register
 class Box(ManipulatedObject):
     kind = "box"
     model_schema = BoxModel
     default_model = "box"
+    actual_fields = ("mass", "com", "size", "inertia")  # size: the box's, for the inertia and where it is held
+    expected_fields = ("mass",)  # the planned wrench: -m (g + a) / 2
+    motion_fields = ("offset",)
 
     def model_params(self) -> ObjectParams:
         m = self.model
         return ObjectParams(m.mass, np.asarray(m.com, float), np.asarray(m.size, float), None, None)
+
+    def check_physics(self) -> None:
+        """First the model's grasp points on the actual box and its actual CoM inside."""
+        a = self.cfg.actual
+        if a.size is not None or a.com is not None:
+            size_field = "object.actual.size" if a.size is not None else "object.model"
+            check_box(size_field, "object.actual.com" if a.com is not None else size_field, self.model.grasp_points,
+                      self.actual.com, self.actual.size)
+        super().check_physics()
 
     def planned_pose(self, times, walking_frame):
         offset = np.asarray(self.cfg.offset, float)

@@ -13,11 +13,11 @@ import numpy as np
 from pydrake.geometry import Sphere
 from pydrake.math import RigidTransform
 
-from lomanip.config.schema import Section, num, rows, vector
+from lomanip.config.schema import Section, join, num, rows, vector
 from lomanip.dynamics import GRAVITY
 from lomanip.objects.registry import register
 from lomanip.layouts import HANDS
-from lomanip.objects.base import FollowedObject, ObjectParams, PlantHandles
+from lomanip.objects.base import GRASP_SURFACE_TOLERANCE, FollowedObject, ObjectParams, PlantHandles, require_inside
 from lomanip.objects.floor import ContactSpec, contact_properties, friction_over_time, region_index
 from lomanip.objects.planning import ramp_window
 
@@ -43,6 +43,15 @@ class CartModel(Section):
     pad_relaxation_time: float = num(0.0, 0.0, 10.0, "s")  # SAP dissipation; larger values make the sliding cart hop
     floor_friction: float = num(0.1, 0.0, 2.0, lo_open=True, hi_open=True)  # the effective coefficient it is made for
 
+    def check(self, path: str) -> None:
+        """The grasp points on the handle bar (within GRASP_SURFACE_TOLERANCE), the CoM inside the box."""
+        bar = [2 * self.handle_radius, self.handle_length, 2 * self.handle_radius]
+        require_inside(join(path, "grasp_points"), self.grasp_points, self.handle_center, bar,
+                       "must be on the handle bar (handle_center, handle_length, handle_radius)",
+                       GRASP_SURFACE_TOLERANCE)
+        require_inside(join(path, "com"), [self.com], self.box_center, self.box_size,
+                       "must lie inside the cart's box (box_center, box_size)")
+
 
 @register
 class Cart(FollowedObject):
@@ -50,10 +59,24 @@ class Cart(FollowedObject):
     model_schema = CartModel
     default_model = "cart"
     rests_on_floor = True
+    actual_fields = ("mass", "com", "size", "inertia", "friction")  # size: its box's, for the inertia
+    expected_fields = ("mass", "friction")  # the planned push: mu m g
+    motion_fields = (*FollowedObject.motion_fields, "force_ramp")
 
     def model_params(self) -> ObjectParams:
         m = self.model
         return ObjectParams(m.mass, np.asarray(m.com, float), np.asarray(m.box_size, float), None, m.floor_friction)
+
+    def check_physics(self) -> None:
+        """First the actual CoM inside the actual box."""
+        if self.cfg.actual.com is not None or self.cfg.actual.size is not None:
+            require_inside("object.actual.com" if self.cfg.actual.com is not None else "object.actual.size",
+                           [self.actual.com], self.model.box_center, self.actual.size,
+                           "the CoM must lie inside the cart's box (the model's box_center, the size)")
+        super().check_physics()
+
+    def floor_points(self) -> np.ndarray:
+        return np.asarray(self.model.pad_points, float)
 
     # ------------------------------------------------------------------ planning
     def grasp_points(self):

@@ -96,17 +96,40 @@ def set_region_friction(scene_graph, sg_context, source_id, geometry_id, effecti
                            RoleAssign.kReplace)
 
 
-def region_index(pose: np.ndarray, points: np.ndarray, regions: list[FloorRegionConfig]) -> np.ndarray:
-    """For each pose row (x, y, z, roll, pitch, yaw), the index of the region that holds all the contact ``points``
-    (K, 2 in the object frame), or -1 (over several regions, or off them)."""
+def world_points(pose: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World x and y (N, K) of the points (K, 2 in the object frame) for each pose row (x, y, z, roll, pitch, yaw;
+    level)."""
     c, s = np.cos(pose[:, 5]), np.sin(pose[:, 5])
     px = pose[:, 0:1] + c[:, None] * points[None, :, 0] - s[:, None] * points[None, :, 1]
     py = pose[:, 1:2] + s[:, None] * points[None, :, 0] + c[:, None] * points[None, :, 1]
+    return px, py
+
+
+def _in_region(region: FloorRegionConfig, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    half = 0.5 * np.asarray(region.size, float)
+    return (np.abs(px - region.center[0]) <= half[0]) & (np.abs(py - region.center[1]) <= half[1])
+
+
+def region_index(pose: np.ndarray, points: np.ndarray, regions: list[FloorRegionConfig]) -> np.ndarray:
+    """For each pose row (x, y, z, roll, pitch, yaw), the index of the region that holds all the contact ``points``
+    (K, 2 in the object frame), or -1 (over several regions, or off them)."""
+    px, py = world_points(pose, points)
     out = np.full(pose.shape[0], -1)
     for i, r in enumerate(regions):
-        half = 0.5 * np.asarray(r.size, float)
-        inside = (np.abs(px - r.center[0]) <= half[0]) & (np.abs(py - r.center[1]) <= half[1])
-        out[(out < 0) & inside.all(axis=1)] = i
+        out[(out < 0) & _in_region(r, px, py).all(axis=1)] = i
+    return out
+
+
+def supported(pose: np.ndarray, points: np.ndarray, regions: list[FloorRegionConfig], terrain) -> np.ndarray:
+    """(N, K) bool: whether each contact point (K, 2 in the object frame) is over a floor region or a terrain piece
+    at each pose row; the object's contacts touch nothing else (they fall through the robot's floor)."""
+    px, py = world_points(pose, points)
+    out = np.zeros(px.shape, dtype=bool)
+    for r in regions:
+        out |= _in_region(r, px, py)
+    for piece in terrain:
+        for k in np.argwhere(~out):
+            out[tuple(k)] = _terrain_local(piece, (px[tuple(k)], py[tuple(k)]))[1]
     return out
 
 
@@ -131,13 +154,19 @@ def terrain_pose(piece) -> tuple[np.ndarray, np.ndarray]:
     return R, top - R @ np.array([0.0, 0.0, TERRAIN_THICKNESS / 2])
 
 
+def _terrain_local(piece, xy) -> tuple[tuple[np.ndarray, np.ndarray], bool]:
+    """A terrain piece's slab pose (rotation, centre) and whether the vertical through ``xy`` meets its footprint."""
+    R, centre = terrain_pose(piece)
+    local = R.T @ (np.array([xy[0], xy[1], 0.0]) - centre)
+    return (R, centre), bool(abs(local[0]) <= piece.size[0] / 2 and abs(local[1]) <= piece.size[1] / 2)
+
+
 def terrain_height(pieces, xy) -> float:
     """The height of the floor at ``xy`` (the terrain's highest top above it, 0 on the flat floor)."""
     z = 0.0
     for piece in pieces:
-        R, centre = terrain_pose(piece)
-        local = R.T @ (np.array([xy[0], xy[1], 0.0]) - centre)
-        if abs(local[0]) <= piece.size[0] / 2 and abs(local[1]) <= piece.size[1] / 2:
+        (R, centre), over = _terrain_local(piece, xy)
+        if over:
             normal = R[:, 2]
             top = centre + R @ np.array([0.0, 0.0, TERRAIN_THICKNESS / 2])
             z = max(z, top[2] - (normal[0] * (xy[0] - top[0]) + normal[1] * (xy[1] - top[1])) / normal[2])

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.interpolate
 
-from lomanip.footsteps import Footstep, FootstepPlan, StepLimits, compose_pose, feet_from_midpoint, smoothstep, wrap_angle
+from lomanip.footsteps import (Footstep, FootstepPlan, FootstepPlanError, StepLimits, compose_pose, feet_from_midpoint,
+                               smoothstep, wrap_angle)
 from lomanip.spatial import rotation_rpy, rpy_from_rotation
 
 
@@ -20,7 +21,8 @@ class WaypointTrajectory:
     """Planar pose (x, y, yaw) through ``waypoints`` (K, 4): t, x, y, yaw [rad]; a clamped cubic spline (at rest at
     both ends) through each stretch between rests, held before the first and after the last waypoint. Two
     consecutive waypoints with the same pose are a rest: the object stops at the first and starts again at the
-    second."""
+    second; waypoints that are all one pose hold it. The yaw is taken as given, not wrapped: from 0 to 2 pi is a
+    full turn."""
 
     waypoints: np.ndarray
 
@@ -30,9 +32,7 @@ class WaypointTrajectory:
             raise ValueError(f"waypoints must be (K >= 2, 4) rows [t, x, y, yaw], got shape {w.shape}")
         if np.any(np.diff(w[:, 0]) <= 0.0):
             raise ValueError("waypoint times must increase")
-        w = w.copy()
-        w[:, 3] = np.unwrap(w[:, 3])
-        self.waypoints = w
+        self.waypoints = w = w.copy()
         rests = [i + 1 for i in range(len(w) - 1) if np.array_equal(w[i, 1:], w[i + 1, 1:])]
         self._stretches = []
         for part in np.split(w, rests):
@@ -52,6 +52,9 @@ class WaypointTrajectory:
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         # each time in its stretch, or held where the last stretch before it ended (at rest outside the stretches)
         out = np.zeros((tt.size, 3))
+        if not self._stretches:  # at rest throughout
+            out[:] = self.waypoints[0, 1:] if order == 0 else 0.0
+            return out
         for i, (t0, t1, spline) in enumerate(self._stretches):
             later = self._stretches[i + 1][0] if i + 1 < len(self._stretches) else np.inf
             mine = np.flatnonzero((tt >= (t0 if i else -np.inf)) & (tt < later))
@@ -72,9 +75,12 @@ class WaypointTrajectory:
 
 
 def yaw_of_deg(w) -> np.ndarray:
-    """Waypoints [t, x, y, yaw_deg] -> [t, x, y, yaw_rad]."""
+    """Waypoints [t, x, y, yaw_deg] -> [t, x, y, yaw_rad], every yaw shifted by the whole turns that bring the first
+    into [-pi, pi) (the same poses and turns: 0 -> 720 deg is two turns whatever the start)."""
     a = np.asarray(w, dtype=float).copy()
     a[:, 3] = np.radians(a[:, 3])
+    if a.size:
+        a[:, 3] -= 2.0 * np.pi * np.floor((a[0, 3] + np.pi) / (2.0 * np.pi))
     return a
 
 
@@ -88,18 +94,26 @@ def follow_footsteps(traj: WaypointTrajectory, distance: float, start_time: floa
                      zmp_inward_offset: float) -> FootstepPlan:
     """Footsteps that follow an object along ``traj``: step k (start t_k, duration T) lands the feet midpoint
     ``distance`` behind the object as it will be at t_k + T, feet alternating from the left; then two closing steps
-    bring the feet side by side at the final midpoint. Checked against the step limits."""
+    bring the feet side by side at the final midpoint. Checked against the step limits, the yaw between
+    consecutive steps unwrapped (sampled once a step, a turn of a whole turn would otherwise look like none)."""
     mid0 = follow_midpoint(traj.pose(traj.start)[0], distance)
     left, right = feet_from_midpoint(mid0, limits.nominal_width)
     steps: list[Footstep] = []
     foot = "left"
     t = start_time
     closing = 0
+    previous_yaw = mid0[2]
     while closing < 2:
         target_time = t + duration
         if target_time >= traj.end:
             closing += 1
         mid = follow_midpoint(traj.pose(target_time)[0], distance)
+        turn = mid[2] - previous_yaw  # unwrapped: a whole turn in one step is a turn, not none
+        if abs(turn) > limits.max_yaw + 1e-9:
+            raise FootstepPlanError(
+                f"footstep {len(steps)} ({foot}, start {t:.3f} s): the feet would turn {np.degrees(turn):.1f} deg in "
+                f"one step, beyond the limit +-{np.degrees(limits.max_yaw):.2f} deg", len(steps), "yaw")
+        previous_yaw = mid[2]
         side = limits.nominal_width / 2 if foot == "left" else -limits.nominal_width / 2
         p = compose_pose(mid, np.array([0.0, side, 0.0]))
         steps.append(Footstep(foot, p[0], p[1], float(wrap_angle(p[2])), t, duration, double_support_ratio,

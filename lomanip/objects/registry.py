@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from lomanip.config.objects import ObjectConfig, changed_fields
 from lomanip.config.schema import ConfigError
 from lomanip.objects.base import ManipulatedObject
 
@@ -18,10 +19,17 @@ def register(cls: type[ManipulatedObject]) -> type[ManipulatedObject]:
 
 
 def make_object(scenario) -> ManipulatedObject | None:
-    """The scenario's object (None for ``object.kind: none``); ConfigError for an unknown kind."""
+    """The scenario's object, its physics checked (None for ``object.kind: none``, which takes no other object
+    field); ConfigError for an unknown kind or a field nothing uses."""
     kind = scenario.object.kind
     if kind == "none":
+        given = changed_fields(scenario.object, ObjectConfig(), "object")
+        if given:
+            raise ConfigError(f"{given[0]}: there is no object to use it (object.kind is 'none'; one of "
+                              f"{sorted(KINDS)})")
         return None
     if kind not in KINDS:
         raise ConfigError(f"object.kind: must be one of {['none', *sorted(KINDS)]}, got {kind!r}")
-    return KINDS[kind](scenario)
+    obj = KINDS[kind](scenario)
+    obj.check_physics()
+    return obj

@@ -76,6 +76,9 @@ def synchronous(tmp_path_factory):
     (("metrics: [dcm_error_rms", "metrics: [fall_time"), "metrics: must differ from the table's own columns"),
     (("metrics: [dcm_error_rms, max_base_tilt_deg]", "metrics: [dcm_error_rms, dcm_error_rms]"),
      "metrics: must be unique"),
+    (("metrics: [dcm_error_rms", "metrics: [no_such_metric"), "metrics[0]: must be a metric of a run's metrics.json"),
+    (("plot: {x: kp,", "plot: {x: kp, y: kp,"), "plot.y: must differ from plot.x"),
+    (("st.k_p: kp", "st.k_p: '" + "(" * 300 + "kp" + ")" * 300 + "'"), "nests 300 levels"),
 ])
 def test_a_bad_spec_is_one_error_naming_the_field_before_anything_runs(tmp_path, edit, message):
     spec = write_spec(tmp_path, TINY.replace(*edit))
@@ -189,13 +192,13 @@ def test_a_run_that_raises_is_a_row_with_its_error_and_the_sweep_finishes(tmp_pa
 @pytest.mark.slow
 def test_a_metric_a_run_does_not_have_is_an_empty_column_not_an_abort(tmp_path):
     text = TINY.replace("  - {name: no_compensation, set: [st.force_error_compensation=false]}\n", "").replace(
-        "metrics: [dcm_error_rms, max_base_tilt_deg]", "metrics: [dcm_error_rms, no_such_metric]").replace(
-        "plot: {x: kp, metric: dcm_error_rms}", "")
+        "metrics: [dcm_error_rms, max_base_tilt_deg]", "metrics: [dcm_error_rms, object_final_error_m]").replace(
+        "plot: {x: kp, metric: dcm_error_rms}", "")  # a metric of a run with an object; this one has none
     said = []
     result = run_sweep(write_spec(tmp_path, text), tmp_path / "out", scheduler="synchronous", echo=said.append)
     assert result.ran == 2 and (result.table["error"] == "").all()
-    assert result.table["no_such_metric"].isna().all() and result.table["dcm_error_rms"].notna().all()
-    assert any("metric 'no_such_metric' is in no finished run" in line for line in said)
+    assert result.table["object_final_error_m"].isna().all() and result.table["dcm_error_rms"].notna().all()
+    assert any("metric 'object_final_error_m' is in no finished run" in line for line in said)
 
 
 def test_a_folder_another_sweep_writes_to_is_refused(tmp_path):

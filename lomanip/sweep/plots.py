@@ -17,15 +17,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lomanip.config.schema import ConfigError  # noqa: E402
+from lomanip.outputs import replace_file  # noqa: E402
 from lomanip.sweep.runs import load_spec  # noqa: E402
-from lomanip.sweep.table import RUN_COLUMNS, read_table  # noqa: E402
-
-FIGURE = "sweep.png"
-SUMMARY = "summary.txt"
+from lomanip.sweep.table import FIGURE, SPEC, SUMMARY, check_study_folder, read_table, split_columns  # noqa: E402
 
 
 def _spec(out: Path):
-    path = out / "spec.yaml"
+    path = out / SPEC
     return load_spec(path) if path.is_file() else None
 
 
@@ -46,8 +44,7 @@ def study_summary(out: str | Path) -> list[str]:
 
 def parameters_of(frame) -> list[str]:
     """The parameter columns: between ``variant`` and ``seed``."""
-    cols = list(frame.columns)
-    return cols[cols.index("variant") + 1 : cols.index(RUN_COLUMNS[0])]
+    return split_columns(frame.columns)[0]
 
 
 def _fell(frame):
@@ -117,23 +114,33 @@ def _grid(sub, x: str, y: str, values: str):
 
 def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path: str | Path | None = None) -> Path:
     """The study's figure (default ``<out>/sweep.png``) and ``<out>/summary.txt``; returns the figure's path.
-    ``x``, ``y``, ``metric`` default to the spec's ``plot`` section (x: the first parameter, y: the second)."""
+    ``x``, ``y``, ``metric`` default to the spec's ``plot`` section (x: the first parameter, y: the second). ``out``
+    must be a study's folder (``lomanip.sweep.table.check_study_folder``): nothing is drawn into another."""
     out = Path(out)
+    if out.exists():
+        check_study_folder(out, "")
     frame = read_table(out)
     if frame.empty:
         raise ConfigError(f"{out}: the table has no finished run yet")
     spec = _spec(out)
     params = parameters_of(frame)
+    given = {"x": bool(x), "y": bool(y), "metric": bool(metric)}  # the others come from the spec's plot section
     x = x or (spec.plot.x if spec and spec.plot.x else params[0])
     others = [p for p in params if p != x]
     y = y if y else (spec.plot.y if spec and spec.plot.y and spec.plot.y != x else (others[0] if others else ""))
     metric = metric or (spec.plot.metric if spec and spec.plot.metric else "")
+
+    def source(what: str) -> str:  # what the user gave, or the spec's plot section (edited since the table)
+        return f"--{what}" if given[what] else f"{out / SPEC}: plot.{what}"
+
     for name, what in ((x, "x"), (y, "y")):
         if name and name not in params:
-            raise ConfigError(f"--{what} {name}: not a parameter of this study ({params})")
-    metrics = [c for c in frame.columns[frame.columns.get_loc("error") + 1 :] if c != "wall_time"]
-    if metric and metric not in frame.columns:
-        raise ConfigError(f"--metric {metric}: not a column of the table ({metrics})")
+            raise ConfigError(f"{source(what)} {name}: not a parameter of this study's table ({params})")
+    if y == x:
+        raise ConfigError(f"--y {y}: the same parameter as --x (leave --y out for a line over {x})")
+    metrics = split_columns(frame.columns)[1]
+    if metric and metric not in metrics:
+        raise ConfigError(f"{source('metric')} {metric}: not a metric of the table ({metrics})")
     units = {p.name: p.unit for p in (spec.grid + spec.random.parameters)} if spec else {}
     label = {n: f"{n} [{units[n]}]" if units.get(n) else n for n in params}
     variants = list(frame["variant"].unique())
@@ -197,8 +204,11 @@ def plot_sweep(out: str | Path, x: str = "", y: str = "", metric: str = "", path
     axes[0][0].legend(loc="upper left", bbox_to_anchor=(0.0, -0.14), ncol=2, fontsize=8, frameon=False)
     if spec and spec.description:
         fig.suptitle(spec.description, fontsize=10)
-    target = Path(path) if path else out / FIGURE
-    fig.savefig(target, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    (out / SUMMARY).write_text("\n".join(study_summary(out)) + "\n", encoding="utf-8")
+    try:
+        target = replace_file(lambda p: fig.savefig(p, dpi=110, bbox_inches="tight"), Path(path) if path else
+                              out / FIGURE)
+    finally:
+        plt.close(fig)
+    lines = study_summary(out)
+    replace_file(lambda p: p.write_text("\n".join(lines) + "\n", encoding="utf-8"), out / SUMMARY)
     return target

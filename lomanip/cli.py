@@ -1,6 +1,9 @@
 """Command line: ``lomanip list|plan|run|plot|compare|diagram|sweep|sweep-plot ...``.
 
-Exit codes: 0 ran (and the robot stood); 3 ran and the robot fell (log, metrics and figures written); 2 bad input
+Exit codes: 0 ran (and the robot stood); 3 ran and the robot fell (log, metrics and figures written); 4 ran and the
+simulation diverged (blew up: a state no humanoid reaches, or the simulator failing amid one; metrics.json says
+``diverged`` with ``fall_reason`` 'diverged', the log ends at its last plausible row, and a metric still beyond
+plausibility is null); 2 bad input
 (one line ``lomanip: error: ...`` on stderr, nothing written); 1 internal error (a bug: the traceback is saved to a
 file the message names); 130 interrupted (Ctrl-C: the log so far is written, metrics.json says ``interrupted``);
 143 terminated (SIGTERM, as a batch scheduler or ``timeout`` sends it: handled as Ctrl-C); 141 stdout closed by its
@@ -33,10 +36,10 @@ from lomanip.plots import COMPARE_CHANNELS, plot_compare, plot_plan, plot_run
 from lomanip.progress import Progress
 from lomanip.resolve import load_resolved
 from lomanip.runner import run_scenario
-from lomanip.sweep.engine import run_sweep
+from lomanip.sweep.engine import MAX_WORKERS_PER_CORE, SCHEDULER_TIMEOUT, run_sweep
 from lomanip.sweep.plots import plot_sweep, study_summary
 
-EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_FELL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_INTERNAL, EXIT_INPUT, EXIT_FELL, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 4, 130
 EXIT_PIPE, EXIT_TERMINATED = 128 + signal.SIGPIPE, 128 + signal.SIGTERM  # 141, 143: the shell's codes
 # what an OSError says when the environment, not lomanip, refused a write or a read: bad input (one line, exit 2)
 ENVIRONMENT_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EFBIG)
@@ -125,16 +128,21 @@ def cmd_run(args) -> int:
     progress = Progress(cfg.duration, name, "off" if args.quiet else ("bar" if args.progress else "auto"))
     with _StopOnSignals() as signals:
         _, m = run_scenario(cfg, out, progress=progress, plot=not args.no_plot, stop=signals.event)
-    status = (f"FELL at {m['fall_time']:.2f} s ({m['fall_reason']})" if m["fell"] else
+
+    def shown(key: str, digits: int) -> str:  # a diverged run's metric may be null or absent
+        return "null" if m.get(key) is None else f"{m[key]:.{digits}f}"
+
+    status = (f"DIVERGED at {m['fall_time']:.3f} s ({m['divergence']})" if m["diverged"] else
+              f"FELL at {m['fall_time']:.2f} s ({m['fall_reason']})" if m["fell"] else
               f"INTERRUPTED at {m['sim_time']:.2f} s" if m["interrupted"] else "no fall")
-    print(f"{name}: {status}; dcm_error_rms {m['dcm_error_rms']:.4f} m, max tilt {m['max_base_tilt_deg']:.2f} deg, "
-          f"real-time factor {m['realtime_factor']:.2f}; wrote {out}")
+    print(f"{name}: {status}; dcm_error_rms {shown('dcm_error_rms', 4)} m, max tilt {shown('max_base_tilt_deg', 2)} "
+          f"deg, real-time factor {shown('realtime_factor', 2)}; wrote {out}")
     if "object_final_error_m" in m:
-        print(f"{cfg.object.kind}: final error {m['object_final_error_m']:.4f} m, max tilt "
-              f"{m['object_max_tilt_deg']:.2f} deg, hand force error rms {m['hand_force_err_rms']:.2f} N")
+        print(f"{cfg.object.kind}: final error {shown('object_final_error_m', 4)} m, max tilt "
+              f"{shown('object_max_tilt_deg', 2)} deg, hand force error rms {shown('hand_force_err_rms', 2)} N")
     if m["interrupted"]:
         return signals.exit_code()
-    return EXIT_FELL if m["fell"] else EXIT_OK
+    return EXIT_DIVERGED if m["diverged"] else EXIT_FELL if m["fell"] else EXIT_OK
 
 
 def cmd_plot(args) -> int:
@@ -232,8 +240,9 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_sweep_plot(args) -> int:
+    """Draw a study's maps and summary from its folder's table (the folder must be a study's)."""
     _sweep_modules()
-    path = None if args.out is None else _out(args, "DIR/sweep.png")
+    path = None if args.out is None else check_output_file(_out(args, "DIR/sweep.png"))
     print(plot_sweep(args.dir, x=args.x or "", y=args.y or "", metric=args.metric or "", path=path))
     for line in study_summary(args.dir):
         print(f"  {line}")
@@ -292,12 +301,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("sweep", help="run a study (many runs over config fields, several variants) on Dask")
     p.add_argument("spec", help="a study spec: a YAML path, or a name in diagrams/sweeps/")
-    p.add_argument("--out", help="the study's folder (default runs/sweeps/NAME); a rerun skips its finished runs")
+    p.add_argument("--out", help="the study's folder (default runs/sweeps/NAME): absent, empty or a study's; a rerun "
+                                 "skips its finished runs")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="worker processes of the embedded Dask cluster (default: one "
-                                                   "per core, one thread each)")
-    where.add_argument("--scheduler", help="a running Dask scheduler's address (tcp://HOST:8786), or 'synchronous' "
-                                           "(this process, one run at a time)")
+                                                   f"per core, one thread each; at most {MAX_WORKERS_PER_CORE} per "
+                                                   "core)")
+    where.add_argument("--scheduler", help="a running Dask scheduler's address (tcp://HOST:8786, which must answer "
+                                           f"within {SCHEDULER_TIMEOUT:g} s), or 'synchronous' (this process, one run "
+                                           "at a time)")
     p.add_argument("--keep-logs", action="store_true", help="also write each run's log, config and metrics "
                                                              "(under OUT/runs/)")
     p.set_defaults(func=cmd_sweep)
@@ -307,7 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--x", help="parameter on the x axis (default: the spec's plot.x)")
     p.add_argument("--y", help="parameter on the y axis (default: the spec's plot.y)")
     p.add_argument("--metric", help="metric the colours show (default: the spec's plot.metric)")
-    p.add_argument("--out", help="the figure's path (default DIR/sweep.png)")
+    p.add_argument("--out", help="the figure's path: .png, .pdf or .svg (default DIR/sweep.png)")
     p.set_defaults(func=cmd_sweep_plot)
 
     p = sub.add_parser("list", help="list the scenarios in diagrams/")

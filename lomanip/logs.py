@@ -136,6 +136,11 @@ class Log:
         b = self.block(block)
         return np.stack([getattr(b, f"{limb}_{signal}") for limb in limbs], axis=1)
 
+    def head(self, rows: int) -> "Log":
+        """The log of its first ``rows`` rows (copies; the same meta)."""
+        return Log(time=self.time[:rows].copy(), channels={k: v[:rows].copy() for k, v in self.channels.items()},
+                   meta=self.meta)
+
     def save(self, path: str | Path) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -3,13 +3,92 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
+from lomanip.config.plan import T_MAX, X_MAX
 from lomanip.logs import Log
 from lomanip.geometry import footprint, point_in_convex_hull
-from lomanip.layouts import FEET, HANDS
+from lomanip.layouts import FEET, HANDS, unpack_hand_wrenches
 from lomanip.spatial import rotation_rpy
+
+# What a simulated humanoid's state can be. Beyond these, the simulation blew up ("diverged"): it is not a fall.
+POSITION_MAX = X_MAX  # m: a body's coordinate beyond the largest one a scenario may name
+# m/s or rad/s, any generalized velocity: 2.7 x the fastest joint velocity limit in the shipped robots' URDFs (37,
+# 15 and 7 rad/s), 10 x what a body reaches falling 50 m; a rolling object's wheel or flange turns
+# far slower
+VELOCITY_MAX = 100.0
+# a foot's or hand's F/T force beyond 100 x the robot's weight (a hard landing reads about 10 x)
+FORCE_MAX_WEIGHTS = 100.0
+# what a metric of a run can be (its unit read from its name, ``METRIC_UNITS``): errors, drifts and slips of a
+# humanoid's run are metres, not tens of metres; an angle is within a turn; a ratio of two sane quantities beyond
+# 1000 has a denominator at the noise level
+METRIC_DISTANCE_MAX = 100.0  # m
+METRIC_ANGLE_MAX = 360.0  # deg
+METRIC_RATIO_MAX = 1.0e3
+# (pattern on a metric's name, its unit), the first match counts; a name that matches none takes its parent's (a
+# window's name under ``com_sway_y_amp``), and a metric with no unit the loosest bound (forces)
+METRIC_UNITS = (
+    (r"(_ratio|_share|_rel_error|_factor|overshoot|_per_.*|friction|kappa.*)$", "ratio"),
+    (r"_deg$", "deg"),
+    (r"^wall_time$", "wall"),  # the computer's time, not the run's: no physical bound
+    (r"(^|_)(time|start|end|duration|period)$", "s"),
+    (r"(force|push|_part)", "N"),
+    (r"(_m|_rms|_dev|_amp|_x|_y|_error|_st|_pg|gamma_bar.*)$", "m"),
+)
+
+
+def metric_bounds(weight: float) -> dict[str, float]:
+    """unit of ``METRIC_UNITS`` -> the largest magnitude a metric in it can have, for a robot of ``weight`` [N]."""
+    return {"ratio": METRIC_RATIO_MAX, "deg": METRIC_ANGLE_MAX, "wall": math.inf, "s": T_MAX,
+            "N": FORCE_MAX_WEIGHTS * weight, "m": METRIC_DISTANCE_MAX}
+
+
+def metric_unit(name: str, inherited: str | None = None) -> str:
+    """The unit of the metric ``name`` (``METRIC_UNITS``): its own, else ``inherited`` (its parent's), else 'N'."""
+    for pattern, unit in METRIC_UNITS:
+        if re.search(pattern, name):
+            return unit
+    return inherited or "N"
+
+
+def plausible_metrics(metrics: dict, weight: float, _unit: str | None = None) -> dict:
+    """``metrics`` (nested windows too) with every number no run can measure as None: a non-finite one, or one beyond
+    its unit's bound (``metric_bounds``, the unit read from its name: ``metric_unit``). ``weight``: the robot's [N]."""
+    bounds, out = metric_bounds(weight), {}
+    for name, value in metrics.items():
+        unit = metric_unit(str(name), _unit)
+        if isinstance(value, dict):
+            out[name] = plausible_metrics(value, weight, unit)
+        elif isinstance(value, (float, int, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_)):
+            out[name] = float(value) if math.isfinite(value) and abs(value) <= bounds[unit] else None
+        else:
+            out[name] = value
+    return out
+
+
+def first_implausible_row(log: Log, weight: float) -> tuple[int, str] | None:
+    """The first row of ``log`` holding a value no simulated humanoid reaches, and what it is: a non-finite value in
+    any channel, a coordinate of the base, the CoM or the object beyond POSITION_MAX, a foot's normal force or a
+    hand's force beyond FORCE_MAX_WEIGHTS x ``weight`` [N]; None when every row is plausible."""
+    checks = [(f"{name} not finite", ~np.isfinite(values).all(axis=1)) for name, values in log.channels.items()]
+    for name, columns in (("est.base_pose", slice(0, 3)), ("est.com", slice(0, 3)), ("object.pose", slice(0, 3))):
+        if name in log:
+            checks.append((f"{name} beyond {POSITION_MAX:g} m", np.abs(log[name][:, columns]).max(axis=1) > POSITION_MAX))
+    force_max = FORCE_MAX_WEIGHTS * weight
+    if "est.foot_forces" in log:
+        checks.append((f"est.foot_forces beyond {FORCE_MAX_WEIGHTS:g} x the robot's weight ({force_max:.0f} N)",
+                       np.abs(log["est.foot_forces"]).max(axis=1, initial=0.0) > force_max))
+    if "est.hand_wrenches" in log:
+        forces = np.linalg.norm(unpack_hand_wrenches(log["est.hand_wrenches"])[2], axis=2)
+        checks.append((f"a hand force (est.hand_wrenches) beyond {FORCE_MAX_WEIGHTS:g} x the robot's weight "
+                       f"({force_max:.0f} N)", forces.max(axis=1, initial=0.0) > force_max))
+    first = [(int(np.argmax(bad)), what) for what, bad in checks if bad.any()]
+    if not first:
+        return None
+    row, what = min(first, key=lambda f: f[0])
+    return row, f"{what} at t = {log.time[row]:.3f} s"
 
 
 def tilt_deg(rpy: np.ndarray) -> np.ndarray:
@@ -74,6 +153,21 @@ def foot_slip(log: Log, min_force: float = 50.0) -> float:
     return worst
 
 
+def run_outcome(info: dict) -> dict:
+    """How a run ended, from ``ClosedLoop.simulate``'s info: fell (fall_time, fall_reason; a simulation that blew up
+    fell with fall_reason 'diverged'), diverged (and how: divergence), interrupted; its simulated and wall time."""
+    return {
+        "fell": bool(info.get("fell", False)),
+        "fall_time": info.get("fall_time"),
+        "fall_reason": info.get("fall_reason", ""),
+        "diverged": bool(info.get("diverged", False)),
+        "divergence": info.get("divergence", ""),
+        "interrupted": bool(info.get("interrupted", False)),
+        "sim_time": float(info.get("sim_time", 0.0)),
+        "wall_time": float(info.get("wall_time", float("nan"))),
+    }
+
+
 def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_points: np.ndarray,
                         final_midpoint: np.ndarray) -> dict:
     """Balance, tracking and timing metrics of a closed-loop run. ``base_offset``: the base's position relative to the
@@ -88,7 +182,8 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
     R = rotation_rpy((0.0, 0.0, final_midpoint[2]))
     planned_base = pg.com[-1, :2] + (R @ base_offset)[:2]
     yaw_err = math.degrees(math.atan2(math.sin(base[-1, 5] - final_midpoint[2]), math.cos(base[-1, 5] - final_midpoint[2])))
-    wall = info.get("wall_time", float("nan"))
+    outcome = run_outcome(info | {"sim_time": info.get("sim_time", log.time[-1])})
+    wall = outcome["wall_time"]
     peaks = torque_peaks(log)
     closest = max(peaks, key=lambda j: peaks[j][0] / peaks[j][1], default=None)
     torque = {} if closest is None else {
@@ -97,9 +192,11 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         "peak_torque_joint": closest,
     }
     return {
-        "fell": bool(info.get("fell", False)),
-        "fall_time": info.get("fall_time"),
-        "fall_reason": info.get("fall_reason", ""),
+        "fell": outcome["fell"],
+        "fall_time": outcome["fall_time"],
+        "fall_reason": outcome["fall_reason"],
+        "diverged": outcome["diverged"],
+        "divergence": outcome["divergence"],
         "max_base_tilt_deg": float(tilt_deg(base[:, 3:]).max()),
         "zmp_in_support_ratio": zmp_in_support_ratio(log, sole_points, settled),
         "zmp_in_planned_support_ratio": zmp_in_support_ratio(log, sole_points, settled, include_loaded=False),
@@ -117,10 +214,10 @@ def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_poin
         # the largest distance of the measured CoM from where it started (a standing robot's drift)
         "com_drift_m": float(np.linalg.norm(est.com - est.com[0], axis=1).max()),
         "qp_saturated_ratio": float(np.mean(log.qp.saturated[:, 0] > 0.5)),
-        "sim_time": float(info.get("sim_time", log.time[-1])),
-        "wall_time": float(wall),
-        "realtime_factor": float(info.get("sim_time", log.time[-1]) / wall) if wall and wall > 0 else float("nan"),
-    } | torque
+        "sim_time": outcome["sim_time"],
+        "wall_time": outcome["wall_time"],
+        "realtime_factor": outcome["sim_time"] / wall if wall > 0 else float("nan"),
+    } | torque | {"interrupted": outcome["interrupted"]}
 
 
 def fitted_amplitude(t: np.ndarray, y: np.ndarray, period: float) -> float:

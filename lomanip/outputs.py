@@ -4,12 +4,21 @@ A run (or a plan) writes into a fresh hidden directory beside its target and, wh
 target with it: a finished directory holds exactly that run's files, and a run that fails leaves the target as it
 was. The target is checked before anything is computed: it may be absent, an empty directory, or a previous lomanip
 output (a directory holding ``log.npz`` and ``config.yaml`` and no sub-directory); anything else is refused.
+
+The staged directory ``.TARGET.partial-PID-HOST-XXXXXXXX`` (and, while the target is replaced, the previous output's
+``.TARGET.old-PID-HOST-XXXXXXXX``) names the process that owns it. A process killed while writing (SIGKILL, a power
+cut) leaves it behind: the next command that stages into the same parent removes every such directory whose owner is
+gone (its host is this one and no process has its pid), restoring a previous output that was being replaced when its
+target is missing. Another live process's staging is never touched.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import re
 import shutil
+import socket
 import tempfile
 from pathlib import Path
 
@@ -17,6 +26,51 @@ from lomanip.config.schema import ConfigError
 
 OUTPUT_MARKERS = ("log.npz", "config.yaml")
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+# a staged directory's name: .TARGET.STAGE-PID-HOST- and mkdtemp's random part (HOST: 8 hex digits of the host name's
+# hash, so that a directory another host's process owns on a shared file system is never judged by its pid here)
+STAGED_NAME = re.compile(r"^\.(?P<target>.+)\.(?P<stage>partial|old)-(?P<pid>\d+)-(?P<host>[0-9a-f]{8})-[^/]+$")
+
+
+def _host_tag() -> str:
+    return hashlib.sha1(socket.gethostname().encode()).hexdigest()[:8]
+
+
+def staging_prefix(target: Path, stage: str) -> str:
+    """The name prefix of a directory this process stages ``target``'s files in (``stage``: 'partial' while they
+    are written, 'old' for the previous output while the target is replaced)."""
+    return f".{target.name}.{stage}-{os.getpid()}-{_host_tag()}-"
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def clean_stale_staging(parent: Path) -> list[Path]:
+    """Remove the staged directories in ``parent`` whose owning process is gone (``STAGED_NAME``: this host, no
+    process with its pid); a previous output that was being replaced goes back to its target when the target is
+    missing. The directories removed."""
+    host, removed = _host_tag(), []
+    try:
+        entries = list(parent.iterdir())
+    except OSError:  # an unreadable parent: nothing of ours to clean
+        return removed
+    for entry in entries:
+        match = STAGED_NAME.match(entry.name)
+        if match is None or match["host"] != host or not entry.is_dir() or entry.is_symlink() \
+                or _process_alive(int(match["pid"])):
+            continue
+        previous, target = entry / "run", parent / match["target"]
+        if match["stage"] == "old" and previous.is_dir() and not (target.exists() or target.is_symlink()):
+            os.replace(previous, target)
+        shutil.rmtree(entry, ignore_errors=True)
+        removed.append(entry)
+    return removed
 
 
 def _writable_ancestor(path: Path, flag: str) -> None:
@@ -85,7 +139,8 @@ class OutputDir:
     def __enter__(self) -> "OutputDir":
         parent = self.target.absolute().parent
         parent.mkdir(parents=True, exist_ok=True)
-        self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.partial-", dir=parent))
+        clean_stale_staging(parent)
+        self.path = Path(tempfile.mkdtemp(prefix=staging_prefix(self.target, "partial"), dir=parent))
         return self
 
     def commit(self) -> Path:
@@ -94,7 +149,7 @@ class OutputDir:
         old = None
         if target.exists():
             check_output_dir(self.target)  # still replaceable (nothing else appeared there meanwhile)
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+            old = Path(tempfile.mkdtemp(prefix=staging_prefix(target, "old"), dir=target.parent))
             os.replace(target, old / "run")
         os.replace(self.path, target)
         os.chmod(target, 0o777 & ~_umask())

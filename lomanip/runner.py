@@ -1,6 +1,9 @@
 """Run a closed-loop scenario and write its results: ``log.npz``, ``config.yaml`` (the resolved config),
-``metrics.json`` and, if asked, the figures. A fall or an interruption ends the run early; the log so far, the metrics
-(with ``fell``, ``fall_time``, ``interrupted``) and the figures are still written, all at once (``OutputDir``)."""
+``metrics.json`` and, if asked, the figures. A fall, a simulation that blows up or an interruption ends the run early;
+the log so far, the metrics (with ``fell``, ``fall_time``, ``fall_reason``, ``diverged``, ``interrupted``) and the
+figures are still written, all at once (``OutputDir``). A run that blew up ("diverged") keeps its log up to its last
+plausible row, its metrics are computed on that part, and any that is still beyond what a run can measure is null
+(``lomanip.metrics.plausible_metrics``)."""
 
 from __future__ import annotations
 
@@ -14,14 +17,14 @@ import numpy as np
 from lomanip import config as cfgmod
 from lomanip.diagram import BlockSpec, ClosedLoop, build_closed_loop
 from lomanip.logs import Log
-from lomanip.metrics import analysis_metrics, closed_loop_metrics, object_metrics
+from lomanip.metrics import analysis_metrics, closed_loop_metrics, object_metrics, plausible_metrics, run_outcome
 from lomanip.outputs import OutputDir, check_output_dir
 from lomanip.plots import plot_run
 
 
 def metric_inputs(loop: ClosedLoop) -> dict:
     """What metrics need besides the log: the base's offset from the CoM in the initial configuration (in the start
-    feet-midpoint frame), the soles' contact points and the plan's final feet midpoint."""
+    feet-midpoint frame), the soles' contact points, the plan's final feet midpoint and the robot's weight [N]."""
     robot, setup = loop.control_robot, loop.setup
     ctx = robot.plant.CreateDefaultContext()
     robot.plant.SetPositions(ctx, robot.instance, setup.q0)
@@ -39,19 +42,22 @@ def metric_inputs(loop: ClosedLoop) -> dict:
         "base_offset": np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], 0.0]),
         "sole_points": np.asarray(robot.model.sole_contact_points, float),
         "final_midpoint": mid,
+        "weight": loop.robot_weight,
     }
 
 
 def compute_metrics(log: Log, info: dict, inputs: dict, cfg: cfgmod.ScenarioConfig, obj=None) -> dict:
     """Every metric of metrics.json: the closed loop's, the analysis windows', and the object's (generic, then its
-    kind's own)."""
+    kind's own). A run that blew up (``info["diverged"]``) has only its plausible ones, the others null (a log cut
+    before its first row has the outcome alone)."""
+    if log.time.size == 0:
+        return run_outcome(info)
     m = closed_loop_metrics(log, info, inputs["base_offset"], inputs["sole_points"], inputs["final_midpoint"])
-    m["interrupted"] = bool(info.get("interrupted", False))
     m.update(analysis_metrics(log, cfg.analysis))
     if obj is not None and "object.pose" in log:
         m.update(object_metrics(log, obj.held_hands))
         m.update(obj.metrics(log, inputs))
-    return m
+    return plausible_metrics(m, inputs["weight"]) if m["diverged"] else m
 
 
 def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, progress: bool | str = False,

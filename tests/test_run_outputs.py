@@ -100,3 +100,53 @@ def test_a_plan_replaces_its_directory_whole(tmp_path):
     assert main(["plan", "plan_demo", "--duration", "0.6", "--out", str(out)]) == 0
     assert {p.name for p in out.iterdir()} == {"log.npz", "config.yaml", "plan.png"}
     assert os.listdir(tmp_path) == ["plan"]
+
+
+def _dead_pid() -> int:
+    """The pid of a process that has ended (and been reaped)."""
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_a_run_cleans_the_staging_its_killed_predecessors_left_and_no_live_ones(tmp_path):
+    """Staged folders name their owner (.NAME.partial-PID-HOST-...): the next run into the same parent removes those
+    of a process that is gone, of any target, and restores a previous output whose replacement was cut short; a live
+    process's (this test's own pid) or another host's stays."""
+    from lomanip.outputs import _host_tag
+
+    host, dead = _host_tag(), _dead_pid()
+    stale = [tmp_path / f".run.partial-{dead}-{host}-k1ll3d00", tmp_path / f".other.partial-{dead}-{host}-abcdefgh"]
+    live = [tmp_path / f".run.partial-{os.getpid()}-{host}-l1ve0000", tmp_path / f".run.partial-{dead}-0badc0de-n0tm1ne0",
+            tmp_path / ".run.partial-q8x1zz0a"]  # a live process's, another host's, one that names no owner
+    for d in stale + live:
+        d.mkdir()
+        (d / "log.npz").write_bytes(b"half a log")
+    # a kill between moving the previous output aside and putting the new one in place: the target is missing
+    previous = tmp_path / f".kept.old-{dead}-{host}-0ld00000"
+    (previous / "run").mkdir(parents=True)
+    (previous / "run" / "config.yaml").write_text("the previous run\n")
+    assert main(["run", "stand", "--duration", "0.1", "--out", str(tmp_path / "run"), "--quiet", "--no-plot"]) == 0
+    assert {p.name for p in (tmp_path / "run").iterdir()} == RUN_FILES
+    assert not any(d.exists() for d in stale + [previous])
+    assert all((d / "log.npz").read_bytes() == b"half a log" for d in live)
+    assert (tmp_path / "kept" / "config.yaml").read_text() == "the previous run\n"
+
+
+def test_a_run_killed_while_writing_leaves_its_staging_and_the_next_run_removes_it(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "lomanip.cli", "run", "stand", "--duration", "0.2", "--quiet",
+                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120.0
+    staged = []
+    while not staged and proc.poll() is None and time.monotonic() < deadline:
+        staged = [p for p in tmp_path.iterdir() if p.name.startswith(".run.partial-")]
+        time.sleep(0.002)
+    assert staged, "the run ended before it staged its files"
+    time.sleep(0.2)  # while its figures are drawn
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    assert staged[0].is_dir() and not out.exists()
+    assert f".run.partial-{proc.pid}-" in staged[0].name
+    assert main(["run", "stand", "--duration", "0.1", "--out", str(out), "--quiet", "--no-plot"]) == 0
+    assert _hidden(tmp_path) == [] and {p.name for p in out.iterdir()} == RUN_FILES

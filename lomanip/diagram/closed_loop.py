@@ -24,6 +24,7 @@ from lomanip.diagram.setup import ScenarioSetup, scenario_setup
 from lomanip.diagram.world import World, add_world
 from lomanip.dynamics import omega as lipm_omega
 from lomanip.logs import Log
+from lomanip.metrics import POSITION_MAX, VELOCITY_MAX, first_implausible_row
 from lomanip.plan import ReferencePlan, wrench_profile
 from lomanip.progress import Progress
 from lomanip.layouts import FEET, HANDS
@@ -41,7 +42,39 @@ from lomanip.systems.servo import ServoTargetInterpolator
 from lomanip.systems.stabilizer import DcmStabilizer
 from lomanip.systems.wrench_qp import WrenchDistributionQP
 
-FALL_CHECK_PERIOD = 0.01  # s
+FALL_CHECK_PERIOD = 0.01  # s: how often a fall, and a simulation that blew up, is looked for
+DIVERGED = "diverged"  # the fall_reason of a simulation that blew up (a state no humanoid reaches: lomanip.metrics)
+
+
+class DivergenceCheck:
+    """Whether the simulated state is one no humanoid reaches (the bounds of ``lomanip.metrics``): a generalized
+    velocity beyond VELOCITY_MAX, a floating body's coordinate beyond POSITION_MAX, a non-finite position. One array
+    of the plant's state against one precomputed array of bounds: cheap enough for every fall check. (The F/T forces
+    are the log's to check, ``first_implausible_row``: evaluating them between ticks would run the estimator again.)"""
+
+    def __init__(self, plant, root_context):
+        self._plant, self._context = plant, plant.GetMyContextFromRoot(root_context)
+        nq = plant.num_positions()
+        # |x| <= bound for every state value: a coordinate of a floating body POSITION_MAX, a velocity VELOCITY_MAX,
+        # any other position (joint angles, quaternions) the largest float (only inf and NaN fail it)
+        self._bounds = np.full(nq + plant.num_velocities(), np.finfo(float).max)
+        self._bounds[nq:] = VELOCITY_MAX
+        for index in plant.GetFloatingBaseBodies():
+            start = plant.get_body(index).floating_positions_start()
+            self._bounds[start + 4:start + 7] = POSITION_MAX  # [qw, qx, qy, qz, x, y, z]
+        self._num_positions = nq
+
+    def __call__(self) -> str:
+        """What is beyond plausibility now, "" when nothing is."""
+        x = self._plant.GetPositionsAndVelocities(self._context)
+        within = np.abs(x) <= self._bounds  # NaN fails too
+        if within.all():
+            return ""
+        i = int(np.argmin(within))
+        name = self._plant.GetStateNames(False)[i]
+        if i >= self._num_positions:
+            return f"velocity {name} = {x[i]:.3g} (beyond {VELOCITY_MAX:g} m/s or rad/s)"
+        return f"position {name} = {x[i]:.3g}" + (f" (beyond {POSITION_MAX:g} m)" if np.isfinite(x[i]) else "")
 
 
 @dataclass
@@ -78,13 +111,26 @@ class ClosedLoop:
     def plan(self) -> ReferencePlan:
         return self.setup.plan
 
+    @property
+    def robot_weight(self) -> float:
+        """The simulated robot's weight [N]: its mass in the plant times gravity."""
+        plant = self.plant
+        mass = plant.CalcTotalMass(plant.CreateDefaultContext(), [self.robot.instance])
+        return float(mass * np.linalg.norm(plant.gravity_field().gravity_vector()))
+
     def simulate(self, duration: float | None = None, progress: bool | str | Progress = False,
                  stop=None) -> tuple[Log, dict]:
         """Run until ``duration`` (default: the scenario's), a fall (base tilt > sim.fall_tilt_deg or the floating base
-        below sim.fall_height, checked from the first plant step on) or ``stop`` (a ``threading.Event``: set it, e.g.
-        from a SIGINT handler, to end the run early with its log so far). ``progress``: False, True (a bar on a terminal,
-        status lines otherwise), a ``lomanip.progress.Progress`` mode or a Progress. Returns the log and {"fell",
-        "fall_time", "fall_reason", "interrupted", "sim_time", "wall_time"}."""
+        below sim.fall_height, checked from the first plant step on), a simulation that blows up (``DivergenceCheck``,
+        at the same checks; or the simulator failing amid such a state) or ``stop`` (a ``threading.Event``: set it,
+        e.g. from a SIGINT handler, to end the run early with its log so far). ``progress``: False, True (a bar on a
+        terminal, status lines otherwise), a ``lomanip.progress.Progress`` mode or a Progress. Returns the log and
+        {"fell", "fall_time", "fall_reason", "diverged", "divergence", "interrupted", "sim_time", "wall_time"}.
+
+        A run that blew up "fell" with fall_reason DIVERGED at the first time its state (``DivergenceCheck``) or its
+        log (``lomanip.metrics.first_implausible_row``: any non-finite value, and the F/T forces) was implausible
+        (``divergence`` says how; a log with such a row is a divergence whatever ended the run). Its log ends before
+        that, at the last row both passed."""
         cfg = self.cfg
         duration = cfg.duration if duration is None else duration
         sim = Simulator(self.diagram)
@@ -92,12 +138,17 @@ class ClosedLoop:
         plant_ctx = self.plant.GetMyContextFromRoot(root)
         base = self.robot.base_body
         cos_tilt = math.cos(math.radians(cfg.sim.fall_tilt_deg))
-        fall = {"fell": False, "fall_time": None, "fall_reason": "", "interrupted": False}
+        fall = {"fell": False, "fall_time": None, "fall_reason": "", "diverged": False, "divergence": "",
+                "interrupted": False}
         if isinstance(progress, Progress):
             bar = progress
         else:
             bar = Progress(duration, "lomanip", {True: "auto", False: "off", None: "off"}.get(progress, progress))
-        next_check = [0.0]
+        next_check, last_sane = [0.0], [0.0]  # the next check's time; the last time the whole state passed one
+        implausible = DivergenceCheck(self.plant, root)
+
+        def diverged(t: float, what: str) -> None:
+            fall.update(fell=True, fall_time=t, fall_reason=DIVERGED, diverged=True, divergence=what)
 
         def monitor(context):
             t = context.get_time()
@@ -109,6 +160,11 @@ class ClosedLoop:
                 return EventStatus.DidNothing()
             next_check[0] = t + FALL_CHECK_PERIOD - 1e-9
             bar.update(t)
+            what = implausible()
+            if what:
+                diverged(t, what)
+                return EventStatus.ReachedTermination(None, DIVERGED)
+            last_sane[0] = t
             X = self.plant.EvalBodyPoseInWorld(plant_ctx, base)
             z_axis_z = X.rotation().matrix()[2, 2]
             if z_axis_z < cos_tilt or X.translation()[2] < cfg.sim.fall_height:
@@ -122,6 +178,7 @@ class ClosedLoop:
         bar.start()
         t0 = _time.perf_counter()
         end = duration + 0.5 * cfg.controller.period
+        failure = None
         # the controller's per-tick objects are acyclic: the cyclic garbage collector's passes (about 1 % of a run)
         # are put off until the run ends
         gc_was_enabled = gc.isenabled()
@@ -134,17 +191,34 @@ class ClosedLoop:
                 event(root)
             if not (fall["fell"] or fall["interrupted"]):
                 sim.AdvanceTo(end)
+        except Exception as e:  # noqa: BLE001 -- judged below: a blow-up's consequence, or raised again
+            failure = e
         finally:
             if gc_was_enabled:
                 gc.enable()
         wall = _time.perf_counter() - t0
-        t_end = min(root.get_time(), duration)
-        outcome = (f"fell at {fall['fall_time']:.2f} s ({fall['fall_reason']})" if fall["fell"] else
+        log = collect_log(self.logger, run_meta(cfg, "closed_loop", self.world.robot),
+                          self.logger.GetMyContextFromRoot(root))
+        bad = first_implausible_row(log, self.robot_weight)
+        failed = "" if failure is None else f"; then the simulation failed ({type(failure).__name__})"
+        if failure is not None:
+            # the simulator (or a block) failed: a blow-up if the state it failed from, or the log, was implausible
+            what = implausible() or (bad[1] if bad is not None else "")
+            if not what:
+                raise failure
+            diverged(root.get_time(), what + failed)
+        if bad is not None and not (fall["diverged"] and fall["fall_time"] <= log.time[bad[0]]):
+            diverged(float(log.time[bad[0]]), bad[1] + failed)  # the log shows it first
+        if fall["diverged"]:
+            # the log up to the last check the whole state passed, and before its first implausible row
+            log = log.head(min(int(np.searchsorted(log.time, last_sane[0], side="right")),
+                               log.time.size if bad is None else bad[0]))
+        t_end = min(root.get_time(), duration, fall["fall_time"] if fall["diverged"] else math.inf)
+        outcome = (f"diverged at {fall['fall_time']:.3f} s ({fall['divergence']})" if fall["diverged"] else
+                   f"fell at {fall['fall_time']:.2f} s ({fall['fall_reason']})" if fall["fell"] else
                    "interrupted" if fall["interrupted"] else "stood")
         bar.close(t_end, outcome)
-        info = dict(fall, sim_time=t_end, wall_time=wall)
-        logger_ctx = self.logger.GetMyContextFromRoot(root)
-        return collect_log(self.logger, run_meta(cfg, "closed_loop", self.world.robot), logger_ctx), info
+        return log, dict(fall, sim_time=t_end, wall_time=wall)
 
 
 def build_closed_loop(cfg: ScenarioConfig, blocks: Sequence[BlockSpec] = (), zmp_offset=None) -> ClosedLoop:

@@ -31,7 +31,7 @@ from lomanip.config.scenario import dump_scenario, load_scenario
 from lomanip.config.schema import ConfigError
 from lomanip.diagram import build_closed_loop, simulate_planner
 from lomanip.logs import Log
-from lomanip.outputs import OutputDir, check_output_dir, check_output_file, replace_file
+from lomanip.outputs import OutputDir, check_output_dir, check_output_file, check_writable_folder, replace_file
 from lomanip.plots import COMPARE_CHANNELS, plot_compare, plot_plan, plot_run
 from lomanip.progress import Progress
 from lomanip.resolve import load_resolved
@@ -77,11 +77,11 @@ def _out(args, default: str) -> str:
 def cmd_plan(args) -> int:
     """Plan the CoM of a scenario with the PG alone (no robot) and plot it."""
     cfg = _load(args.scenario, args.set, args.duration)
-    out = check_output_dir(_out(args, f"runs/{_stem(args.scenario)}_plan"))
+    out = check_output_dir(_out(args, f"runs/{_stem(args.scenario)}_plan"), kind="plan")
     t0 = time.perf_counter()
     log = simulate_planner(cfg)
     wall = time.perf_counter() - t0
-    with OutputDir(out) as staged:
+    with OutputDir(out, kind="plan") as staged:
         log.save(staged.path / "log.npz")
         (staged.path / "config.yaml").write_text(dump_scenario(cfg))
         plot_plan(log, staged.path / "plan.png", title=cfg.description)
@@ -124,7 +124,7 @@ def cmd_run(args) -> int:
     figures."""
     cfg = _load(args.scenario, args.set, args.duration)
     name = _stem(args.scenario)
-    out = check_output_dir(_out(args, f"runs/{name}"))
+    out = check_output_dir(_out(args, f"runs/{name}"), kind="run")
     progress = Progress(cfg.duration, name, "off" if args.quiet else ("bar" if args.progress else "auto"))
     with _StopOnSignals() as signals:
         _, m = run_scenario(cfg, out, progress=progress, plot=not args.no_plot, stop=signals.event)
@@ -171,9 +171,7 @@ def cmd_compare(args) -> int:
 def cmd_diagram(args) -> int:
     """Write the scenario's closed-loop diagram as Graphviz source, and render it when `dot` is installed."""
     cfg = _load(args.scenario, [], None)
-    out = Path(_out(args, "runs/diagrams"))
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory")
+    out = check_writable_folder(_out(args, "runs/diagrams"))
     if not 0 <= args.depth <= 10:
         raise ConfigError(f"--depth: must be in [0, 10], got {args.depth}")
     loop = build_closed_loop(cfg)

@@ -168,6 +168,19 @@ def run_outcome(info: dict) -> dict:
     }
 
 
+# The numbers each of the functions below puts at the top level of metrics.json (an object kind declares its own:
+# ``ManipulatedObject.metric_names``): what a study may collect (lomanip.sweep), a name not here refused up front.
+RUN_METRICS = ("fall_time", "max_base_tilt_deg", "zmp_in_support_ratio", "zmp_in_planned_support_ratio",
+               "dcm_error_rms", "dcm_error_st_rms", "dcm_error_balance_rms", "zmp_error_rms", "com_error_rms",
+               "final_base_error_m", "final_base_yaw_error_deg", "foot_slip_m", "com_drift_m", "qp_saturated_ratio",
+               "sim_time", "wall_time", "realtime_factor", "peak_torque_ratio")  # closed_loop_metrics
+# analysis_metrics: the first force phase's, at the top level too
+PHASE_METRICS = ("zmp_x_rms_dev", "zmp_y_rms_dev", "zmp_x_peak_dev", "zmp_y_peak_dev", "com_offset_x",
+                 "expected_com_offset_x", "com_offset_y", "expected_com_offset_y")
+OBJECT_METRICS = ("object_final_error_m", "object_max_error_m", "object_final_yaw_error_deg", "object_max_tilt_deg",
+                  "object_grasp_error_max_m", "object_grasp_error_max_deg", "hand_force_err_rms")  # object_metrics
+
+
 def closed_loop_metrics(log: Log, info: dict, base_offset: np.ndarray, sole_points: np.ndarray,
                         final_midpoint: np.ndarray) -> dict:
     """Balance, tracking and timing metrics of a closed-loop run. ``base_offset``: the base's position relative to the
@@ -328,8 +341,7 @@ def analysis_metrics(log: Log, analysis) -> dict:
     if phases:
         out["force_phases"] = phases
         first = next(iter(phases.values()))
-        for k in ("zmp_x_rms_dev", "zmp_y_rms_dev", "zmp_x_peak_dev", "zmp_y_peak_dev", "com_offset_x",
-                  "expected_com_offset_x", "com_offset_y", "expected_com_offset_y"):
+        for k in PHASE_METRICS:
             if k in first:
                 out[k] = first[k]
         out["com_sway_y_amp"] = {name: p.get("com_sway_y_amp") for name, p in phases.items()}

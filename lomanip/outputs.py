@@ -3,7 +3,8 @@
 A run (or a plan) writes into a fresh hidden directory beside its target and, when every file is written, replaces the
 target with it: a finished directory holds exactly that run's files, and a run that fails leaves the target as it
 was. The target is checked before anything is computed: it may be absent, an empty directory, or a previous lomanip
-output (a directory holding ``log.npz`` and ``config.yaml`` and no sub-directory); anything else is refused.
+output of the same command (a directory holding ``log.npz`` and ``config.yaml`` and no sub-directory; which command
+wrote it, its log says: a plan never replaces a run, nor a run a plan); anything else is refused.
 
 The staged directory ``.TARGET.partial-PID-HOST-XXXXXXXX`` (and, while the target is replaced, the previous output's
 ``.TARGET.old-PID-HOST-XXXXXXXX``) names the process that owns it. A process killed while writing (SIGKILL, a power
@@ -15,16 +16,21 @@ target is missing. Another live process's staging is never touched.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import re
 import shutil
 import socket
 import tempfile
+import zipfile
 from pathlib import Path
+
+import numpy as np
 
 from lomanip.config.schema import ConfigError
 
 OUTPUT_MARKERS = ("log.npz", "config.yaml")
+LOG_KINDS = {"closed_loop": "run", "planner": "plan"}  # a log's meta kind -> the command whose output it is
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 # a staged directory's name: .TARGET.STAGE-PID-HOST- and mkdtemp's random part (HOST: 8 hex digits of the host name's
 # hash, so that a directory another host's process owns on a shared file system is never judged by its pid here)
@@ -91,8 +97,20 @@ def is_output_dir(path: Path) -> bool:
     return all(m in names for m in OUTPUT_MARKERS) and not any(e.is_dir() for e in entries)
 
 
-def check_output_dir(path: str | Path, flag: str = "--out") -> Path:
-    """``path`` as a target a run may replace; ConfigError (naming ``flag``) if it may not."""
+def output_kind(path: Path) -> str | None:
+    """Which command wrote the lomanip output ``path``, as its log's meta says: "run" (a closed loop's) or "plan";
+    None when its log cannot be read (a damaged output: any command may replace it)."""
+    try:
+        with np.load(path / "log.npz", allow_pickle=False) as z:
+            kind = json.loads(str(z["meta"])).get("kind")
+    except (OSError, ValueError, KeyError, EOFError, AttributeError, zipfile.BadZipFile, json.JSONDecodeError):
+        return None
+    return LOG_KINDS.get(kind)
+
+
+def check_output_dir(path: str | Path, flag: str = "--out", kind: str | None = None) -> Path:
+    """``path`` as a target a command may replace; ConfigError (naming ``flag``) if it may not. ``kind`` ("run" or
+    "plan"): what will be written there, which may replace only an output of its own kind."""
     path = Path(path)
     if path.exists() or path.is_symlink():
         if not path.is_dir() or path.is_symlink():
@@ -100,8 +118,26 @@ def check_output_dir(path: str | Path, flag: str = "--out") -> Path:
         if any(path.iterdir()) and not is_output_dir(path):
             raise ConfigError(f"{flag} {path}: a non-empty directory that is not a lomanip output (no "
                               f"{' and '.join(OUTPUT_MARKERS)}, or sub-directories); choose another {flag} or empty it")
+        held = output_kind(path) if kind is not None and any(path.iterdir()) else None
+        if held is not None and held != kind:
+            raise ConfigError(f"{flag} {path}: holds a {held}'s output, which a {kind} does not replace; choose "
+                              f"another {flag}")
         if not os.access(path.parent if str(path.parent) else Path("."), os.W_OK | os.X_OK):
             raise ConfigError(f"{flag} {path}: its directory {path.parent} is not writable")
+        return path
+    _writable_ancestor(path, flag)
+    return path
+
+
+def check_writable_folder(path: str | Path, flag: str = "--out") -> Path:
+    """``path`` as a folder a command adds its files to (each replaced on its own, ``replace_file``): a writable
+    directory, or absent under a writable one."""
+    path = Path(path)
+    if path.exists():
+        if not path.is_dir():
+            raise ConfigError(f"{flag} {path}: exists and is not a directory")
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise ConfigError(f"{flag} {path}: the directory is not writable")
         return path
     _writable_ancestor(path, flag)
     return path
@@ -129,10 +165,12 @@ class OutputDir:
             out.commit()
 
     Leaving the block without ``commit()`` (an exception) removes the staged files and leaves the target untouched.
+    ``kind`` ("run" or "plan"; None: either) is what the command writes: it replaces only an output of its kind.
     """
 
-    def __init__(self, target: str | Path):
-        self.target = check_output_dir(target)
+    def __init__(self, target: str | Path, kind: str | None = None):
+        self.kind = kind
+        self.target = check_output_dir(target, kind=kind)
         self.path: Path | None = None
         self._committed = False
 
@@ -148,7 +186,7 @@ class OutputDir:
         target = self.target.absolute()
         old = None
         if target.exists():
-            check_output_dir(self.target)  # still replaceable (nothing else appeared there meanwhile)
+            check_output_dir(self.target, kind=self.kind)  # still replaceable (nothing else appeared there meanwhile)
             old = Path(tempfile.mkdtemp(prefix=staging_prefix(target, "old"), dir=target.parent))
             os.replace(target, old / "run")
         os.replace(self.path, target)

@@ -66,7 +66,7 @@ def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, prog
     anything is built, see ``lomanip.outputs``; config.yaml is the resolved scenario). ``stop``: a
     ``threading.Event`` that ends the run early. ``blocks``: more blocks in the loop (``build_closed_loop``)."""
     if out is not None:
-        check_output_dir(out)
+        check_output_dir(out, kind="run")
     loop = build_closed_loop(cfg, blocks)
     log, info = loop.simulate(progress=progress, stop=stop)
     inputs = metric_inputs(loop)
@@ -79,7 +79,7 @@ def run_scenario(cfg: cfgmod.ScenarioConfig, out: str | Path | None = None, prog
 
 def write_run(out: str | Path, log: Log, cfg: cfgmod.ScenarioConfig, metrics: dict, plot: bool = False) -> Path:
     """log.npz, config.yaml, metrics.json (and the figures) into ``out``, replacing what was there at once."""
-    with OutputDir(out) as staged:
+    with OutputDir(out, kind="run") as staged:
         log.save(staged.path / "log.npz")
         (staged.path / "config.yaml").write_text(cfgmod.dump_scenario(cfg))
         (staged.path / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")

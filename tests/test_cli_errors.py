@@ -140,6 +140,9 @@ CASES = [
     ("out-under-file", [*STAND, "--out", "afile.txt/sub"], "afile.txt is a file"),
     ("plan-out-existing-file", ["plan", "plan_demo", "--out", "afile.txt"], "--out afile.txt: exists and is not"),
     ("diagram-out-file", ["diagram", "stand", "--out", "afile.txt"], "--out afile.txt: exists and is not a directory"),
+    ("plan-out-a-run", ["plan", "plan_demo", "--out", "runs/ok"], "--out runs/ok: holds a run's output, which a plan"),
+    ("run-out-a-plan", [*STAND, "--out", "runs/plan"], "--out runs/plan: holds a plan's output, which a run does not"),
+    ("diagram-out-under-file", ["diagram", "stand", "--out", "afile.txt/sub"], "afile.txt is a file, not a directory"),
     ("diagram-depth", ["diagram", "stand", "--out", "dia", "--depth", "-1"], "--depth: must be in [0, 10]"),
     ("out-empty-run", [*STAND, "--out", ""], "--out: empty; give a path (or leave --out out for the default "
      "runs/stand)"),

@@ -18,7 +18,7 @@ pytest.importorskip("distributed")
 from cli_contract import assert_refused  # noqa: E402
 from lomanip.cli import main  # noqa: E402
 from lomanip.config.schema import ConfigError  # noqa: E402
-from lomanip.config.sweep import STUDY_METRICS  # noqa: E402
+from lomanip.sweep.runs import study_metrics  # noqa: E402
 from lomanip.sweep import expressions  # noqa: E402
 from lomanip.sweep.engine import MAX_WORKERS_PER_CORE, SCHEDULER_TIMEOUT  # noqa: E402
 from lomanip.sweep.table import RUN_COLUMNS, finished_rows  # noqa: E402
@@ -244,12 +244,12 @@ def test_what_the_permissions_refuse_is_refused_before_anything_is_written(workd
 
 
 def test_every_number_a_run_reports_is_a_study_metric(workdir):
-    """STUDY_METRICS holds every number at the top level of a real run's metrics.json (but the table's own columns),
+    """study_metrics() holds every number at the top level of a real run's metrics.json (but the table's own columns),
     so that a study is never refused a metric a run has."""
     metrics = json.loads((workdir / "rundir" / "metrics.json").read_text())
     numbers = {k for k, v in metrics.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
     numbers -= set(RUN_COLUMNS) | {"wall_time"}
-    assert numbers and numbers <= set(STUDY_METRICS), numbers - set(STUDY_METRICS)
+    assert numbers and numbers <= set(study_metrics()), numbers - set(study_metrics())
 
 
 def test_an_expression_at_the_depth_limit_evaluates_and_one_level_more_is_refused():

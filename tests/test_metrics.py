@@ -89,3 +89,28 @@ def test_first_implausible_row_finds_the_first_row_no_humanoid_reaches(channel, 
     log.channels["est.foot_forces"][8, 1] = 7.0e4  # a later implausible row does not count
     found, text = first_implausible_row(log, 600.0)
     assert found == row and what in text and f"t = {0.002 * row:.3f} s" in text
+
+
+@pytest.mark.slow
+def test_every_number_a_run_reports_is_declared_by_what_computes_it():
+    """The numbers at the top level of metrics.json are the ones lomanip.metrics and the object kind declare (what a
+    study may collect), for a run with a force-phase window and for one with an object of a kind with metrics of its
+    own; and the declared ones a run of its kind always has are there."""
+    from lomanip.config import load_scenario, resolve_scenario_path
+    from lomanip.metrics import OBJECT_METRICS, PHASE_METRICS, RUN_METRICS
+    from lomanip.objects.registry import KINDS
+    from lomanip.overrides import apply_overrides
+    from lomanip.resolve import resolve
+    from lomanip.runner import run_scenario
+
+    def numbers(name, *sets):
+        cfg = resolve(apply_overrides(load_scenario(resolve_scenario_path(name)), ["duration=1.0", *sets]))
+        m = run_scenario(cfg)[1]
+        return {k for k, v in m.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+    stand = numbers("stand", "analysis.force_phases=[{name: w, start: 0.2, end: 0.8}]")
+    assert stand == (set(RUN_METRICS) - {"fall_time"}) | set(PHASE_METRICS)  # fall_time: null when standing
+    bobbin = numbers("bobbin_rolling")
+    own = set(KINDS["bobbin"].metric_names)
+    assert bobbin <= set(RUN_METRICS) | set(OBJECT_METRICS) | own, bobbin
+    assert set(OBJECT_METRICS) | {"rim_slip_straight_m"} <= bobbin

@@ -76,7 +76,7 @@ def synchronous(tmp_path_factory):
     (("metrics: [dcm_error_rms", "metrics: [fall_time"), "metrics: must differ from the table's own columns"),
     (("metrics: [dcm_error_rms, max_base_tilt_deg]", "metrics: [dcm_error_rms, dcm_error_rms]"),
      "metrics: must be unique"),
-    (("metrics: [dcm_error_rms", "metrics: [no_such_metric"), "metrics[0]: must be a metric of a run's metrics.json"),
+    (("metrics: [dcm_error_rms", "metrics: [no_such_metric, dcm_error_rms"), "metrics[0]: must be a metric of a run's metrics.json"),
     (("plot: {x: kp,", "plot: {x: kp, y: kp,"), "plot.y: must differ from plot.x"),
     (("st.k_p: kp", "st.k_p: '" + "(" * 300 + "kp" + ")" * 300 + "'"), "nests 300 levels"),
 ])

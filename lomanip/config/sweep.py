@@ -23,7 +23,6 @@ degrees, sqrt, abs, min, max), or a list of such (for a vector field). Nothing h
 modules; ``lomanip.sweep`` expands a spec into runs and checks every run's config before anything runs.
 """
 
-import difflib
 import math
 import re
 from dataclasses import dataclass, field
@@ -31,25 +30,6 @@ from dataclasses import dataclass, field
 from lomanip.config.schema import ConfigError, Section, integer, num, numbers, require, sections
 
 MAX_RUNS = 100_000  # runs in one study (points x variants): more would take hours to expand and days to run
-
-STUDY_METRICS = (
-    # every run's (lomanip.metrics.closed_loop_metrics)
-    "max_base_tilt_deg", "zmp_in_support_ratio", "zmp_in_planned_support_ratio", "dcm_error_rms", "dcm_error_st_rms",
-    "dcm_error_balance_rms", "zmp_error_rms", "com_error_rms", "final_base_error_m", "final_base_yaw_error_deg",
-    "foot_slip_m", "com_drift_m", "qp_saturated_ratio", "sim_time", "realtime_factor", "peak_torque_ratio",
-    # a scenario's first analysis.force_phases window (lomanip.metrics.analysis_metrics)
-    "zmp_x_rms_dev", "zmp_y_rms_dev", "zmp_x_peak_dev", "zmp_y_peak_dev", "com_offset_x", "expected_com_offset_x",
-    "com_offset_y", "expected_com_offset_y",
-    # a scenario with an object (lomanip.metrics.object_metrics), and a bobbin's own (lomanip.objects.bobbin)
-    "object_final_error_m", "object_max_error_m", "object_final_yaw_error_deg", "object_max_tilt_deg",
-    "object_grasp_error_max_m", "object_grasp_error_max_deg", "hand_force_err_rms",
-    "rim_slip_straight_m", "turn_lateral_force_ratio", "turn_lateral_force_planned_n", "turn_lateral_force_measured_n",
-    "turn_zmp_in_support_ratio",
-)
-"""The metrics a study can collect: the numbers at the top level of a run's metrics.json (nested ones, strings and
-the table's own columns are not). A run that lacks one (no object, a window it did not reach) leaves it NaN; a name
-not here is refused before anything runs (it would be an empty column). Keep in step with lomanip.metrics and the
-object kinds' ``metrics``."""
 
 IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -152,10 +132,6 @@ class SweepSpec(Section):
         require(not set(self.metrics) & reserved, "metrics", f"must differ from the table's own columns "
                 f"{sorted(reserved)}", sorted(set(self.metrics) & reserved))
         require(len(set(self.metrics)) == len(self.metrics), "metrics", "must be unique", self.metrics)
-        for i, m in enumerate(self.metrics):
-            close = difflib.get_close_matches(m, STUDY_METRICS, n=1)
-            require(m in STUDY_METRICS, f"metrics[{i}]", "must be a metric of a run's metrics.json"
-                    + (f" (did you mean {close[0]!r}?)" if close else "") + f", one of {sorted(STUDY_METRICS)}", m)
         require(bool(self.assign), "assign", "must map config fields to expressions of the parameters")
         if self.plot.x:
             require(self.plot.x in names, "plot.x", f"must be a parameter ({names})", self.plot.x)

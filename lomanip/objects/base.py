@@ -162,6 +162,7 @@ class ManipulatedObject:
     expected_fields: ClassVar[tuple[str, ...]] = ()  # the object.expected parameters it uses (in the plan)
     motion_fields: ClassVar[tuple[str, ...]] = ()  # the fields of object that say how it moves
     held_hands: ClassVar[tuple[str, ...]] = HANDS  # the hands that hold it
+    metric_names: ClassVar[tuple[str, ...]] = ()  # the numbers ``metrics`` may give (what a study may collect)
     rests_on_floor: ClassVar[bool] = False  # its floor_contacts touch the floor regions (built for it)
     # the config field to change when the grasp points are out of reach at the start
     reach_field: ClassVar[str] = "object.offset"
@@ -328,7 +329,7 @@ class ManipulatedObject:
     # ------------------------------------------------------------------ results
     def metrics(self, log, inputs: dict | None = None) -> dict:
         """Metrics of this kind beyond lomanip.metrics.object_metrics (``inputs``: what lomanip.runner.metric_inputs
-        gives, e.g. the soles' contact points)."""
+        gives, e.g. the soles' contact points), named in ``metric_names``."""
         return {}
 
 

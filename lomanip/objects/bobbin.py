@@ -198,6 +198,9 @@ class Bobbin(FollowedObject):
         return PlantHandles(instance, yoke, flanges)
 
     # ------------------------------------------------------------------ results
+    metric_names = ("rim_slip_straight_m", "turn_lateral_force_ratio", "turn_lateral_force_planned_n",
+                    "turn_lateral_force_measured_n", "turn_zmp_in_support_ratio")
+
     def metrics(self, log, inputs: dict | None = None) -> dict:
         """``rim_slip_straight_m``: how far the rims slid over the floor while the plan rolls straight (the axle's
         travel minus the rolled arc, at the rolling radius the logged axle height gives); over the planned turn

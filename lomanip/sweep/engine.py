@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from lomanip.config.schema import ConfigError, require
+from lomanip.diagram.closed_loop import DIVERGED
 from lomanip.outputs import check_output_dir, replace_file
 from lomanip.sweep import table as tbl
 from lomanip.sweep.runs import Run, expand, load_spec
@@ -88,6 +89,8 @@ def _done(row: dict | None, metrics: list[str]) -> bool:
 def _outcome(row: dict) -> str:
     if row["error"]:
         return f"error: {row['error'][:120]}"
+    if row["fall_reason"] == DIVERGED:  # a simulation that blew up: not the controller's fall
+        return f"diverged at {row['fall_time']:.3f} s"
     return f"fell at {row['fall_time']:.2f} s ({row['fall_reason']})" if row["fell"] else "stood"
 
 

@@ -6,6 +6,7 @@ fields) before anything runs: a bad field is a ConfigError naming it, the varian
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import itertools
 from dataclasses import dataclass
@@ -17,6 +18,8 @@ from lomanip.config.loading import load_typed
 from lomanip.config.scenario import dump_scenario, load_scenario, resolve_scenario_path, validate
 from lomanip.config.schema import ConfigError
 from lomanip.config.sweep import SweepSpec
+from lomanip.metrics import OBJECT_METRICS, PHASE_METRICS, RUN_METRICS
+from lomanip.objects.registry import KINDS
 from lomanip.overrides import apply_overrides
 from lomanip.resolve import resolve, scenario_robot
 from lomanip.robot.model import model_key
@@ -40,9 +43,26 @@ class Run:
         return f"{self.variant} " + " ".join(f"{k}={v:g}" for k, v in self.point.items())
 
 
+def study_metrics() -> tuple[str, ...]:
+    """The metrics a study may collect: the numbers lomanip.metrics and every object kind declare they put at the
+    top level of a run's metrics.json (a run that lacks one, with no object or a window it did not reach, leaves it
+    NaN)."""
+    kinds = tuple(name for cls in KINDS.values() for name in cls.metric_names)
+    return RUN_METRICS + PHASE_METRICS + OBJECT_METRICS + kinds
+
+
 def load_spec(path: str | Path) -> SweepSpec:
-    """A study spec file, validated (ConfigError naming the file and the field)."""
-    return load_typed(SweepSpec, path)
+    """A study spec file, validated (ConfigError naming the file and the field); a metric no run reports is refused
+    before anything runs (it would be an empty column)."""
+    spec = load_typed(SweepSpec, path)
+    known = study_metrics()
+    for i, m in enumerate(spec.metrics):
+        close = difflib.get_close_matches(m, known, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        if m not in known:
+            raise ConfigError(f"{path}: metrics[{i}]: must be a metric of a run's metrics.json{hint}, one of "
+                              f"{sorted(known)}, got {m!r}")
+    return spec
 
 
 def config_hash(config: str, seed: int) -> str:

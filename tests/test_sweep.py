@@ -95,6 +95,18 @@ def test_expansion_is_point_major_with_the_fields_assigned(tmp_path):
     assert len({r.config_hash for r in runs}) == 4
 
 
+def test_expanding_a_study_says_how_far_it_has_checked(tmp_path, monkeypatch):
+    """A large study's runs take minutes to check (about 10 ms a run): ``progress(done, total)`` says how far."""
+    import lomanip.sweep.runs as runs_module
+
+    monkeypatch.setattr(runs_module, "PROGRESS_PERIOD", 0.0)
+    calls = []
+    spec = load_spec(write_spec(tmp_path, TINY))
+    runs = expand(spec, tmp_path, progress=lambda done, total: calls.append((done, total)))
+    assert spec.num_runs() == len(runs) == 4
+    assert calls == [(0, 4), (2, 4)]  # before each point (two variants each)
+
+
 def test_expressions_set_vector_fields(tmp_path):
     text = TINY.replace("st.k_p: kp", "plan.midpoint: '[kp * cos(radians(90.0)), kp, 0.0]'")
     runs = expand(load_spec(write_spec(tmp_path, text)), tmp_path)

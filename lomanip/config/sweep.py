@@ -100,6 +100,15 @@ class SweepSpec(Section):
     def parameter_names(self) -> list[str]:
         return [p.name for p in self.grid] + [p.name for p in self.random.parameters]
 
+    def point_counts(self) -> list[int]:
+        """The number of values of each grid parameter, then the random samples (if any): their product is the
+        number of points."""
+        return [len(p.values) for p in self.grid] + ([self.random.samples] if self.random.parameters else [])
+
+    def num_runs(self) -> int:
+        """Points x variants."""
+        return math.prod(self.point_counts()) * len(self.variants)
+
     def check(self, path: str) -> None:
         require(bool(self.scenario), "scenario", "must name a scenario (a name in diagrams/ or a YAML path)",
                 self.scenario)
@@ -118,8 +127,8 @@ class SweepSpec(Section):
         else:
             require(self.random.samples == 0, "random.parameters", "must list the sampled parameters when "
                     "random.samples > 0", self.random.samples)
-        counts = [len(p.values) for p in self.grid] + ([self.random.samples] if self.random.parameters else [])
-        runs = math.prod(counts) * len(self.variants)
+        counts = self.point_counts()
+        runs = self.num_runs()
         require(runs <= MAX_RUNS, "grid", f"the study has {runs} runs ({' x '.join(map(str, counts))} points x "
                 f"{len(self.variants)} variants); at most {MAX_RUNS} (split it into several studies)")
         dupes = sorted({n for n in names if names.count(n) > 1})

@@ -245,9 +245,10 @@ def run_sweep(spec_path: str | Path, out: str | Path, workers: int | None = None
     check_scheduler(scheduler)
     spec_path = Path(spec_path)
     spec = load_spec(spec_path)
-    runs = expand(spec, spec_path.parent)
     out = Path(out)
     check_out(out)
+    runs = expand(spec, spec_path.parent, progress=lambda done, total: warn(f"checking the study's runs: {done} of "
+                                                                             f"{total}"))
     metrics = list(spec.metrics)
     rows = tbl.finished_rows(out, lambda path, why: warn(f"warning: {path}: a damaged row file ({why}); its run "
                                                          "runs again"))

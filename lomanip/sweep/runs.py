@@ -9,6 +9,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import itertools
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -90,9 +91,13 @@ def _value_text(value) -> str:
     return repr(float(value))
 
 
-def expand(spec: SweepSpec, spec_dir: str | Path | None = None) -> list[Run]:
+PROGRESS_PERIOD = 5.0  # s between expand's progress calls (each run's config is checked: about 10 ms a run)
+
+
+def expand(spec: SweepSpec, spec_dir: str | Path | None = None, progress=None) -> list[Run]:
     """The runs of ``spec``, point-major (every variant of a point, then the next point). A relative scenario path
-    is taken from ``spec_dir`` (the spec file's folder) when the file is there."""
+    is taken from ``spec_dir`` (the spec file's folder) when the file is there. ``progress(done, total)`` is called
+    every PROGRESS_PERIOD seconds while the runs are checked (a large study takes minutes)."""
     scenario = spec.scenario
     if spec_dir is not None and scenario.endswith((".yaml", ".yml")) and (Path(spec_dir) / scenario).is_file():
         scenario = str(Path(spec_dir) / scenario)
@@ -104,7 +109,12 @@ def expand(spec: SweepSpec, spec_dir: str | Path | None = None) -> list[Run]:
     if unused:
         raise ConfigError(f"assign: the parameters {unused} set no config field (use them in an assign expression)")
     runs = []
+    total = spec.num_runs() if progress is not None else 0
+    next_note = time.monotonic() + PROGRESS_PERIOD
     for point in _points(spec):
+        if progress is not None and time.monotonic() >= next_note:
+            progress(len(runs), total)
+            next_note = time.monotonic() + PROGRESS_PERIOD
         assigned = [f"{f}={_value_text(expressions.evaluate(t, point, f'assign.{f}'))}" for f, t in trees.items()]
         for variant in spec.variants:
             index = len(runs)

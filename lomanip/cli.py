@@ -341,16 +341,25 @@ def _terminate(signum, frame):
     raise Terminated
 
 
-def _quiet_stdout() -> None:
-    """Send what is left of stdout's output to /dev/null (it cannot be written): Python's flush at exit then
-    succeeds instead of printing an 'Exception ignored' message."""
+def _quiet_stdout(stream=None) -> None:
+    """Send what is left of stdout's (or ``stream``'s) output to /dev/null (it cannot be written): Python's flush at
+    exit then succeeds instead of printing an 'Exception ignored' message."""
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError):  # no stdout file descriptor: nothing to redirect
+        os.dup2(devnull, (stream or sys.stdout).fileno())
+    except (OSError, ValueError):  # no file descriptor: nothing to redirect
         pass
     finally:
         os.close(devnull)
+
+
+def _say(text: str) -> None:
+    """``text`` as a line on stderr; when stderr cannot be written (``2>/dev/full``) the line is lost, the exit
+    code says what happened."""
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        _quiet_stdout(sys.stderr)
 
 
 def _open_streams() -> None:
@@ -372,13 +381,13 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.flush()  # here, not at exit: a closed or full stdout is reported below
         return code
     except ConfigError as e:
-        print(f"lomanip: error: {_one_line(e)}", file=sys.stderr)
+        _say(f"lomanip: error: {_one_line(e)}")
         return EXIT_INPUT
     except Terminated:
-        print("lomanip: terminated", file=sys.stderr)
+        _say("lomanip: terminated")
         return EXIT_TERMINATED
     except KeyboardInterrupt:
-        print("lomanip: interrupted", file=sys.stderr)
+        _say("lomanip: interrupted")
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # stdout's reader went away (| head): nothing more to say to anyone
         _quiet_stdout()
@@ -389,7 +398,7 @@ def main(argv: list[str] | None = None) -> int:
         where = e.filename if e.filename is not None else "stdout"
         if e.filename is None:
             _quiet_stdout()
-        print(f"lomanip: error: {where}: {e.strerror}", file=sys.stderr)
+        _say(f"lomanip: error: {where}: {e.strerror}")
         return EXIT_INPUT
     except Exception as e:  # a bug: say so in one line, keep the traceback in a file
         return _internal_error(e)
@@ -400,8 +409,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _internal_error(e: Exception) -> int:
     path = save_traceback()
-    print(f"lomanip: internal error (a bug, please report it): {type(e).__name__}: {_one_line(e)[:300]}; "
-          f"the traceback is in {path}", file=sys.stderr)
+    _say(f"lomanip: internal error (a bug, please report it): {type(e).__name__}: {_one_line(e)[:300]}; "
+         f"the traceback is in {path}")
     return EXIT_INTERNAL
 
 

@@ -71,7 +71,9 @@ def plausible_metrics(metrics: dict, weight: float, _unit: str | None = None) ->
 def first_implausible_row(log: Log, weight: float) -> tuple[int, str] | None:
     """The first row of ``log`` holding a value no simulated humanoid reaches, and what it is: a non-finite value in
     any channel, a coordinate of the base, the CoM or the object beyond POSITION_MAX, a foot's normal force or a
-    hand's force beyond FORCE_MAX_WEIGHTS x ``weight`` [N]; None when every row is plausible."""
+    hand's force beyond FORCE_MAX_WEIGHTS x ``weight`` [N]; None when every row is plausible (or there is none)."""
+    if log.time.size == 0:  # stopped before its first tick (a Ctrl-C as the run starts)
+        return None
     checks = [(f"{name} not finite", ~np.isfinite(values).all(axis=1)) for name, values in log.channels.items()]
     for name, columns in (("est.base_pose", slice(0, 3)), ("est.com", slice(0, 3)), ("object.pose", slice(0, 3))):
         if name in log:

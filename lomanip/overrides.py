@@ -17,9 +17,11 @@ import typing
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from lomanip.config.loading import parse_yaml
 from lomanip.config.scenario import ScenarioConfig, validate
 from lomanip.config.schema import MOVED_FIELDS, ConfigError, unwrap_optional, type_name, typed_value
 
+RECORDED_SECTIONS = ("robot_layer",)  # written by lomanip.resolve, read back from a run's config.yaml
 _TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
 
@@ -52,6 +54,9 @@ def _locate(cfg: ScenarioConfig, key: str):
     """The container of the field ``key`` names, how to set it, and its type."""
     obj, obj_type, path = cfg, ScenarioConfig, []
     tokens = _parse_key(key)
+    if tokens[0][0] in RECORDED_SECTIONS:
+        raise ConfigError(f"--set {key}: {tokens[0][0]} is what resolving the scenario records (which fields came "
+                          "from the robot model), not a setting")
     for n, (name, indices) in enumerate(tokens):
         where = ".".join(path) or "the top level"
         mapping_type, _ = unwrap_optional(obj_type)
@@ -95,10 +100,10 @@ def _parse_value(key: str, text: str, t):
     if dataclasses.is_dataclass(base):
         raise ConfigError(f"--set {key}: is a section; set one of its fields ({key}.NAME=VALUE)")
     try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        problem = getattr(e, "problem", None) or type(e).__name__
-        raise ConfigError(f"--set {key}={text}: not one YAML value ({problem})") from e
+        value = parse_yaml(text)  # bounded: no alias bomb, no nesting thousands deep
+    except ConfigError as e:
+        shown = text if len(text) <= 80 else text[:77] + "..."
+        raise ConfigError(f"--set {key}={shown}: not one YAML value ({e})") from None
     try:
         return _build(typed_value(value, t, key), t)
     except ConfigError as e:

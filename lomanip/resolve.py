@@ -25,11 +25,13 @@ import math
 from pathlib import Path
 
 from lomanip.config.models import RobotModel
+from lomanip.config.paths import MODELS_DIR, find_model, is_model_path
 from lomanip.config.scenario import (ROBOT_FIELDS, ScenarioConfig, absolute_models, load_scenario,
                                     resolve_scenario_path)
 from lomanip.config.schema import ConfigError
 from lomanip.ik import TASK_KINDS
 from lomanip.objects import make_object
+from lomanip.objects.registry import KINDS
 from lomanip.overrides import apply_overrides
 from lomanip.robot.model import DEFAULT_ROBOT, load_robot_model
 from lomanip.robot.urdf import urdf_mass
@@ -79,17 +81,36 @@ def _release(cfg: ScenarioConfig) -> None:
     taken = cfg.robot_layer
     if not taken.fields:
         return
-    before = robot_layer(_robot_model(taken.name), taken.name, taken.period)
+    try:
+        model = load_robot_model(taken.name or DEFAULT_ROBOT)
+    except ConfigError as e:
+        raise ConfigError(f"robot_layer.name: the robot model a previous resolution took values from: {e}") from None
+    before = robot_layer(model, taken.name, taken.period)
     for path in taken.fields:
         section, field = _section(cfg, path)
         if getattr(section, field) == before[path]:
             setattr(section, field, ROBOT_FIELDS[path])
 
 
+def _record_model_files(cfg: ScenarioConfig) -> None:
+    """A model named by a name that is found outside the package's models/ (in ``$LOMANIP_MODEL_PATH``'s folders)
+    is recorded by its path, on ``cfg`` (``resolve``'s copy), so that the resolved scenario says which file it
+    used and runs the same without the variable. A name the package has, and a path, stay as they are."""
+    kind = KINDS.get(cfg.object.kind)
+    refs = [(cfg.robot, "name", cfg.robot.name or DEFAULT_ROBOT)]
+    if kind is not None and kind.model_schema is not None:
+        refs.append((cfg.object, "model", cfg.object.model or kind.default_model))
+    for section, field, ref in refs:
+        path = find_model(ref) if not is_model_path(ref) else None
+        if path is not None and path.parent != MODELS_DIR:
+            setattr(section, field, str(path.resolve()))
+
+
 def resolve(cfg: ScenarioConfig) -> ScenarioConfig:
     """The resolved scenario of ``cfg`` (see the module docstring): a new config, validated, ``cfg`` unchanged."""
     out = copy.deepcopy(cfg)
     _release(out)
+    _record_model_files(out)
     name = out.robot.name or DEFAULT_ROBOT
     layer = robot_layer(scenario_robot(out), name, out.controller.period)
     taken = []

@@ -51,6 +51,11 @@ BAD_YAML = {
     "bomb.yaml": 'a: &a ["l", "l", "l", "l", "l", "l", "l", "l", "l"]\n' + "".join(
         f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join([f'*{chr(97 + i)}'] * 9)}]\n" for i in range(8)),
     "self_alias.yaml": "plan: &p {midpoint: *p}\n",
+    "dup_key.yaml": "base: stand\nbase: walk\n",
+    "dup_nested_key.yaml": "st: {k_p: 2.0, k_p: 3.0}\n",
+    "deep_list.yaml": "duration: " + "[" * 5000 + "]" * 5000 + "\n",
+    "deep_map.yaml": "plan: " + "{a: " * 3000 + "1" + "}" * 3000 + "\n",
+    "robot_layer.yaml": "robot_layer: {name: nosuch, period: 0.002, fields: [robot.mass]}\n",
     "million.yaml": ("scenario: stand\nvariants: [{name: a}, {name: b}, {name: c}, {name: d}, {name: e}, {name: f}, "
                      "{name: g}, {name: h}, {name: i}, {name: j}]\nrandom: {samples: 100000, parameters: "
                      "[{name: m, low: 50, high: 70}]}\nassign: {robot.mass: m}\n"),
@@ -101,6 +106,20 @@ CASES = [
     ("study-million-grid", ["sweep", "y/grid_million.yaml", "--out", "study"], "10 x 10 x 10 x 10 x 10 x 10 points"),
     ("study-bomb", ["sweep", "y/bomb.yaml", "--out", "study"], "y/bomb.yaml: expands to"),
     # --set: one value, its field's type and range
+    ("yaml-duplicate-key", ["run", "y/dup_key.yaml"], "y/dup_key.yaml: YAML syntax error at line 2, column 1: the key "
+     "'base' is given twice"),
+    ("yaml-duplicate-nested-key", ["plan", "y/dup_nested_key.yaml"], "the key 'k_p' is given twice"),
+    ("yaml-deep-list", ["run", "y/deep_list.yaml"], "y/deep_list.yaml: nests too deeply"),
+    ("yaml-deep-map", ["plan", "y/deep_map.yaml"], "y/deep_map.yaml: nests too deeply"),
+    ("yaml-robot-layer-name", ["run", "y/robot_layer.yaml"], "robot_layer.name: the robot model a previous"),
+    ("set-alias-bomb", [*STAND, "--set", "analysis.force_phases={a: &a [x,x,x,x,x,x,x,x,x], " + ", ".join(
+        f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join([f'*{chr(97 + i)}'] * 9)}]" for i in range(6)) + "}"],
+     "not one YAML value (expands to"),
+    ("set-deep", [*STAND, "--set", "plan.midpoint=" + "[" * 3000 + "]" * 3000], "not one YAML value (nests too deeply"),
+    ("set-robot-layer", [*STAND, "--set", "robot_layer.name=nosuch"], "robot_layer is what resolving the scenario"),
+    ("set-terrain-names", [*STAND, "--set", "floor.terrain=[{name: t, center: [0, 0], size: [1, 1]}, "
+                                            "{name: t, center: [0, 0], size: [1, 1]}]"],
+     "floor.terrain[1].name: must be a unique non-empty name"),
     ("set-inf-mass", [*STAND, "--set", "robot.mass=.inf"], "robot.mass: must be a finite number"),
     ("set-inf-friction", [*STAND, "--set", "sim.floor_friction=.inf"], "sim.floor_friction"),
     ("set-inf-step", [*STAND, "--set", "plan.footsteps.step_duration=.inf"], "plan.footsteps.step_duration"),
@@ -285,6 +304,16 @@ def test_a_full_device_is_one_line_naming_stdout(tmp_path):
     assert proc.returncode == 2, err
     lines = err.strip().splitlines()
     assert lines == ["lomanip: error: stdout: No space left on device"], err
+
+
+def test_a_full_stderr_keeps_the_exit_code(tmp_path):
+    """``2>/dev/full``: the error line cannot be written; the exit code still says bad input, and nothing else
+    breaks."""
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "lomanip.cli", "run", "nope"], cwd=tmp_path, stdout=subprocess.PIPE,
+                              stderr=full, text=True, timeout=120)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_closed_stderr_keeps_stdout_clean(tmp_path):

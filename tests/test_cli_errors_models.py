@@ -1,6 +1,7 @@
 """Bad model files and bad ``base:`` chains through the command line (tests/cli_contract.py): a model given by a
 path that is not one, a model whose URDF climbs out of its distribution or its folder, a chain of bases too long."""
 
+import re
 import shutil
 
 import pytest
@@ -35,6 +36,10 @@ MODEL_FILES = {
     "missing_urdf.yaml": _robot(file="nothere.urdf"),
     "linked.yaml": _robot(file="linked.urdf"),
     "no_dist.yaml": _robot(distribution="no-such-robot-description", path="robot.urdf"),
+    "text_urdf.yaml": _robot(file="text.urdf"),
+    "truncated_urdf.yaml": _robot(file="truncated.urdf"),
+    "massless_urdf.yaml": _robot(file="massless.urdf"),
+    "negative_mass_urdf.yaml": _robot(file="negative.urdf"),
     "empty_model.yaml": "",
     "syntax_model.yaml": "urdf: {file: [\n",
     "unknown_field.yaml": _with("wings", 2),
@@ -64,6 +69,11 @@ CASES = [
     ("model-urdf-symlink-out", [*PLAN, "--set", "robot.name=models/linked.yaml"], "leads out of the model file's"),
     ("model-urdf-no-distribution", [*PLAN, "--set", "robot.name=models/no_dist.yaml"],
      "needs the Python package no-such-robot-description"),
+    ("model-urdf-not-xml", [*PLAN, "--set", "robot.name=models/text_urdf.yaml"], "models/text.urdf: not a readable URDF"),
+    ("model-urdf-truncated", [*PLAN, "--set", "robot.name=models/truncated_urdf.yaml"], "truncated.urdf: not a readable"),
+    ("model-urdf-massless", [*PLAN, "--set", "robot.name=models/massless_urdf.yaml"], "the URDF's links have no mass"),
+    ("model-urdf-negative-mass", [*PLAN, "--set", "robot.name=models/negative_mass_urdf.yaml"],
+     "urdf: link 'PELVIS_S' of the URDF has the mass '-5'"),
     ("model-empty", [*PLAN, "--set", "robot.name=models/empty_model.yaml"], "models/empty_model.yaml: is empty"),
     ("model-syntax", [*PLAN, "--set", "robot.name=models/syntax_model.yaml"], "YAML syntax error at line 2"),
     ("model-unknown-field", [*PLAN, "--set", "robot.name=models/unknown_field.yaml"], "wings: unknown field"),
@@ -91,6 +101,12 @@ def workdir(tmp_path_factory):
     shutil.copy(jvrc, root / "outside.urdf")
     (root / "models" / "linked.urdf").symlink_to(root / "outside.urdf")
     (root / "models" / "dir.yaml").mkdir()
+    text = jvrc.read_text()
+    (root / "models" / "text.urdf").write_text("not xml at all\n")
+    (root / "models" / "truncated.urdf").write_text(text[: len(text) // 2])
+    (root / "models" / "massless.urdf").write_text(re.sub(r'<mass value="[^"]*"', '<mass value="0"', text))
+    (root / "models" / "negative.urdf").write_text(re.sub(r'(<link name="PELVIS_S">.*?<mass value=")[^"]*"',
+                                                          r'\g<1>-5"', text, count=1, flags=re.S))
     for name, text in SCENARIOS.items():
         (root / "s" / name).write_text(text)
     (root / "chain").mkdir()

@@ -7,6 +7,8 @@ import json
 import math
 import os
 import shutil
+import socket
+import threading
 import time
 from pathlib import Path
 
@@ -45,6 +47,14 @@ SPECS = {
     "metric_typo.yaml": TINY.replace("metrics: [dcm_error_rms]", "metrics: [dcm_error_rms, max_base_tilt]"),
     "metric_nested.yaml": TINY.replace("metrics: [dcm_error_rms]", "metrics: [force_phases]"),
     "plot_y_is_x.yaml": TINY + "plot: {x: kp, y: kp}\n",
+    "variant_sets_assigned.yaml": TINY.replace("- {name: full}", "- {name: full, set: [st.k_p=3]}"),
+    "set_twice.yaml": TINY + "set: [st.k_i=1, st.k_i=2]\n",
+    "set_assigned.yaml": TINY + "set: [st.k_p=2]\n",
+    "grid_interval.yaml": TINY.replace("values: [1.0, 1.5]}", "values: [1.0, 1.5], low: 0, high: 5}"),
+    "grid_repeated.yaml": TINY.replace("values: [1.0, 1.5]", "values: [1.0, 1.0]"),
+    "assign_spaced.yaml": TINY.replace("  st.k_p: kp", "  'st.k_p ': kp"),
+    "random_values.yaml": TINY.replace("grid:\n  - {name: kp, values: [1.0, 1.5]}\n",
+                                       "random: {samples: 2, parameters: [{name: kp, low: 1, high: 2, values: [3]}]}\n"),
 }
 
 # (id, argv, what the one line must name)
@@ -110,6 +120,15 @@ CASES = [
      "has 11002 characters; at most MAX_EXPRESSION_LENGTH = 10000"),
     ("studies-assign-huge-literal", ["sweep", "s/huge_literal.yaml", "--out", "fresh"],
      "is not an expression (Exceeds the limit (4300 digits)"),
+    ("studies-variant-sets-assigned", ["sweep", "s/variant_sets_assigned.yaml", "--out", "fresh"],
+     "variants[0].set[0]: sets st.k_p, which assign sets for every run"),
+    ("studies-set-twice", ["sweep", "s/set_twice.yaml", "--out", "fresh"], "set[1]: sets st.k_i again (set[0] sets it)"),
+    ("studies-set-assigned", ["sweep", "s/set_assigned.yaml", "--out", "fresh"], "set[0]: sets st.k_p, which assign"),
+    ("studies-grid-interval", ["sweep", "s/grid_interval.yaml", "--out", "fresh"], "grid[0]: takes values, not low"),
+    ("studies-grid-repeated", ["sweep", "s/grid_repeated.yaml", "--out", "fresh"], "grid[0].values: must be distinct"),
+    ("studies-assign-spaced", ["sweep", "s/assign_spaced.yaml", "--out", "fresh"], "assign[0]: must be a field's dotted"),
+    ("studies-random-values", ["sweep", "s/random_values.yaml", "--out", "fresh"],
+     "random.parameters[0].values: must be empty"),
     ("studies-metric-unknown", ["sweep", "s/metric_typo.yaml", "--out", "fresh"],
      "s/metric_typo.yaml: metrics[1]: must be a metric of a run's metrics.json (did you mean 'max_base_tilt_deg'?)"),
     ("studies-metric-nested", ["sweep", "s/metric_nested.yaml", "--out", "fresh"],
@@ -176,6 +195,41 @@ def test_an_unreachable_scheduler_is_refused_within_its_timeout_before_anything_
                    "--scheduler tcp://127.0.0.1:2: no Dask scheduler answered", capfd)
     elapsed = time.perf_counter() - t0
     assert SCHEDULER_TIMEOUT - 0.5 < elapsed < SCHEDULER_TIMEOUT + 3.0, elapsed
+    assert not (workdir / "later").exists()
+
+
+@pytest.mark.parametrize("reply", [None, b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n"],
+                         ids=["silent", "another-protocol"])
+def test_a_server_that_is_not_a_dask_scheduler_is_refused_within_its_timeout(workdir, capfd, reply):
+    """Something that accepts the connection but never answers Dask's handshake (it once held the command, and its
+    SIGTERM, for as long as it stayed), or answers it with bytes Dask reads as a message of exabytes (a
+    MemoryError, reported as a bug)."""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    held = []
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            held.append(conn)
+            if reply is not None:
+                conn.sendall(reply)
+
+    threading.Thread(target=serve, daemon=True).start()
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    t0 = time.perf_counter()
+    try:
+        assert_refused(workdir, ["sweep", "tiny.yaml", "--out", "later", "--scheduler", address],
+                       f"--scheduler {address}: no Dask scheduler answered", capfd)
+    finally:
+        server.close()
+        for conn in held:
+            conn.close()
+    assert time.perf_counter() - t0 < SCHEDULER_TIMEOUT + 4.0
     assert not (workdir / "later").exists()
 
 

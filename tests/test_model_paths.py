@@ -75,8 +75,12 @@ def test_the_model_search_path_comes_before_the_package(tmp_path, monkeypatch):
     assert find_model("jvrc1") == first / "jvrc1.yaml"
     assert find_model("heavy_jvrc") == second / "heavy_jvrc.yaml"
     assert find_model("cart") == MODELS_DIR / "cart.yaml"
-    assert load_resolved("stand").plan.com_height == pytest.approx(0.8)
-    assert load_resolved("stand", ["robot.name=heavy_jvrc"]).plan.com_height == pytest.approx(0.825)
+    shadowed = load_resolved("stand")
+    assert shadowed.plan.com_height == pytest.approx(0.8)
+    assert shadowed.robot.name == str(first / "jvrc1.yaml")  # the resolved scenario says which file it used
+    mine = load_resolved("carry_box", ["robot.name=heavy_jvrc"])
+    assert mine.plan.com_height == pytest.approx(0.825) and mine.robot.name == str(second / "heavy_jvrc.yaml")
+    assert mine.object.model == ""  # the box's model is the package's: the name stays
     monkeypatch.delenv(MODEL_PATH_ENV)
     assert find_model("heavy_jvrc") is None
 

@@ -150,3 +150,19 @@ def test_a_run_killed_while_writing_leaves_its_staging_and_the_next_run_removes_
     assert f".run.partial-{proc.pid}-" in staged[0].name
     assert main(["run", "stand", "--duration", "0.1", "--out", str(out), "--quiet", "--no-plot"]) == 0
     assert _hidden(tmp_path) == [] and {p.name for p in out.iterdir()} == RUN_FILES
+
+
+def test_a_run_stopped_before_its_first_tick_writes_an_empty_log_and_its_outcome(tmp_path):
+    """A Ctrl-C or SIGTERM as the simulation starts: no row yet, so the metrics are the outcome alone (it was a bug
+    in the divergence check of the log)."""
+    import threading
+
+    from lomanip.resolve import load_resolved
+    from lomanip.runner import run_scenario
+
+    stop = threading.Event()
+    stop.set()
+    log, metrics = run_scenario(load_resolved("stand", [], 1.0), tmp_path / "run", stop=stop)
+    assert log.time.size == 0
+    assert metrics["interrupted"] is True and metrics["diverged"] is False and metrics["sim_time"] == 0.0
+    assert json.loads((tmp_path / "run" / "metrics.json").read_text()) == metrics

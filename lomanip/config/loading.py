@@ -58,18 +58,41 @@ def parse_yaml(text: str, where: str = ""):
     if len(text) > MAX_YAML_BYTES:
         raise ConfigError(f"{where}{len(text)} characters: at most {MAX_YAML_BYTES}")
     try:
-        parsed = yaml.safe_load(text)
+        parsed = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(e, "problem", None) or type(e).__name__
         raise ConfigError(f"{where}YAML syntax error{at}: {problem}") from e
+    except RecursionError:
+        raise ConfigError(f"{where}nests too deeply (lists or mappings thousands of levels deep)") from None
     n = _expanded_size(parsed)
     if n is None or n > MAX_YAML_VALUES:
         what = ("nests too deeply or refers to itself through an alias" if n is None
                 else f"expands to {n} values or more through its aliases")
         raise ConfigError(f"{where}{what}: at most {MAX_YAML_VALUES} values (write the values out)")
     return parsed
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a mapping that gives one key twice (the safe loader keeps the last silently:
+    ``base: stand`` then ``base: walk`` would run walk); a key merged in by ``<<`` may still be given again."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":  # ``<<: *base``: its keys may be given again here
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                duplicate = key in seen
+                seen.add(key)
+            except TypeError:  # an unhashable key: the base loader says so
+                continue
+            if duplicate:
+                mark = key_node.start_mark
+                raise yaml.constructor.ConstructorError(None, None, f"the key {key!r} is given twice", mark)
+        return super().construct_mapping(node, deep)
 
 
 def _expanded_size(value) -> int | None:

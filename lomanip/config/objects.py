@@ -157,8 +157,11 @@ class FloorConfig(Section):
     terrain: list[TerrainConfig] = sections(max_items=100)
 
     def check(self, path: str) -> None:
+        pieces: set[str] = set()
         for i, piece in enumerate(self.terrain):
-            require(bool(piece.name), f"{path}.terrain[{i}].name", "must be a non-empty name", piece.name)
+            require(bool(piece.name) and piece.name not in pieces, f"{path}.terrain[{i}].name",
+                    "must be a unique non-empty name", piece.name)
+            pieces.add(piece.name)
         names: set[str] = set() if self.regions else {DEFAULT_REGION}
         for i, r in enumerate(self.regions):
             require(bool(r.name) and r.name not in names, f"{path}.regions[{i}].name",

@@ -109,6 +109,25 @@ class SweepSpec(Section):
         """Points x variants."""
         return math.prod(self.point_counts()) * len(self.variants)
 
+    def _check_sets(self) -> None:
+        """Each field is given once: by the study's ``set``, a variant's ``set`` (which may override the study's) or
+        ``assign``; one given twice in one list, or by a variant and ``assign`` both, would be silently dropped."""
+        def keys(items, where):
+            out = {}
+            for j, item in enumerate(items):
+                key = item.split("=", 1)[0].strip()
+                require(key not in out, f"{where}[{j}]", f"sets {key} again ({where}[{out.get(key)}] sets it)", item)
+                out[key] = j
+            return out
+
+        assigned = set(self.assign)
+        for key, j in keys(self.set, "set").items():
+            require(key not in assigned, f"set[{j}]", f"sets {key}, which assign sets for every run", key)
+        for i, v in enumerate(self.variants):
+            for key, j in keys(v.set, f"variants[{i}].set").items():
+                require(key not in assigned, f"variants[{i}].set[{j}]", f"sets {key}, which assign sets for every "
+                        "run", key)
+
     def check(self, path: str) -> None:
         require(bool(self.scenario), "scenario", "must name a scenario (a name in diagrams/ or a YAML path)",
                 self.scenario)
@@ -121,6 +140,17 @@ class SweepSpec(Section):
         require(bool(names), "grid", "a study needs parameters: grid entries (or random.parameters)")
         for i, p in enumerate(self.grid):
             require(bool(p.values), f"grid[{i}].values", "must list at least one value")
+            require(len(set(p.values)) == len(p.values), f"grid[{i}].values", "must be distinct (a value twice "
+                    "runs the same runs twice)", p.values)
+            require(p.low == 0.0 and p.high == 0.0, f"grid[{i}]", "takes values, not low and high (the interval "
+                    "of a random parameter)", [p.low, p.high])
+        for i, p in enumerate(self.random.parameters):
+            require(not p.values, f"random.parameters[{i}].values", "must be empty: a random parameter is drawn "
+                    "in [low, high]", p.values)
+        for i, f in enumerate(self.assign):
+            require(f == f.strip() and " " not in f, f"assign[{i}]", "must be a field's dotted path, without spaces",
+                    f)
+        self._check_sets()
         if self.random.parameters:
             require(self.random.samples > 0, "random.samples", "must be > 0 when random.parameters are given",
                     self.random.samples)

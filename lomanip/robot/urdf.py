@@ -26,7 +26,11 @@ DROPPED_TAGS = ("sensor", "material", "transmission", "gazebo")
 
 @functools.lru_cache(maxsize=None)
 def _urdf_root(path: str):
-    return ET.parse(path).getroot()
+    """The URDF file's root element; a ConfigError naming it when it is not readable XML."""
+    try:
+        return ET.parse(path).getroot()
+    except (ET.ParseError, OSError, UnicodeDecodeError) as e:
+        raise ConfigError(f"{path}: not a readable URDF ({' '.join(str(e).split())[:160]})") from None
 
 
 def urdf_mass(model: RobotModel) -> float:
@@ -125,4 +129,24 @@ def _edited_urdf(model_yaml: str, where: str, src: str) -> str:
         ET.SubElement(joint, "origin", xyz=" ".join(f"{x:.12g}" for x in part.xyz), rpy=rpy)
         ET.SubElement(joint, "parent", link=part.parent)
         ET.SubElement(joint, "child", link=part.body)
+    _check_masses(root, bad)
     return ET.tostring(root, encoding="unicode")
+
+
+def _check_masses(root, bad) -> None:
+    """Every link's mass finite and >= 0, and the robot's > 0 (the LIPM's mass: a robot of no mass has no ZMP)."""
+    total = 0.0
+    for link in root.findall("link"):
+        mass = link.find("inertial/mass")
+        if mass is None:
+            continue
+        try:
+            value = float(mass.get("value"))
+        except (TypeError, ValueError):
+            value = math.nan
+        if not math.isfinite(value) or value < 0.0:
+            bad("urdf", f"link {link.get('name')!r} of the URDF has the mass {mass.get('value')!r}: must be a "
+                f"finite number >= 0 kg")
+        total += value
+    if total <= 0.0:
+        bad("urdf", "the URDF's links have no mass in all (the robot's mass must be > 0 kg)")

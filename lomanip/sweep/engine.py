@@ -143,16 +143,38 @@ def _client(scheduler: str | None, workers: int | None, runs: int):
         finally:
             cluster.close()
         return
-    try:
-        client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
-    except OSError as e:  # refused, unreachable, timed out (TimeoutError), a host that does not resolve
-        raise ConfigError(f"--scheduler {scheduler}: no Dask scheduler answered within SCHEDULER_TIMEOUT = "
-                          f"{SCHEDULER_TIMEOUT:g} s ({' '.join(str(e).split())[:160]}); start one (`dask scheduler`) "
-                          "or check the address") from e
+    client = _connect(Client, scheduler)
     try:
         yield client
     finally:
         client.close()
+
+
+def _connect(Client, scheduler: str):
+    """``Client(scheduler)``, or a ConfigError when what is there does not answer as a Dask scheduler within
+    SCHEDULER_TIMEOUT: refused, unreachable, a host that does not resolve, or a server of another protocol (one that
+    never answers the handshake, or answers it with bytes Dask reads as a message of exabytes). The connection is
+    made in a thread the command waits for at most SCHEDULER_TIMEOUT + 2 s, so that nothing the other end does
+    holds the command (or its signals) longer."""
+    made: dict = {}
+
+    def connect():
+        try:
+            made["client"] = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+        except Exception as e:  # noqa: BLE001 -- whatever the address's other end makes Dask raise: judged below
+            made["error"] = e
+        except MemoryError as e:  # a length read from bytes that are not Dask's
+            made["error"] = e
+
+    thread = threading.Thread(target=connect, name="lomanip-scheduler-connect", daemon=True)
+    thread.start()
+    thread.join(SCHEDULER_TIMEOUT + 2.0)
+    if "client" in made:
+        return made["client"]
+    why = ("no answer" if thread.is_alive() else
+           f"{type(made['error']).__name__}: {' '.join(str(made['error']).split())[:160]}")
+    raise ConfigError(f"--scheduler {scheduler}: no Dask scheduler answered within SCHEDULER_TIMEOUT = "
+                      f"{SCHEDULER_TIMEOUT:g} s ({why}); start one (`dask scheduler`) or check the address")
 
 
 def _run_distributed(client, todo: list[Run], collect, metrics, keep, stop) -> bool:

@@ -145,7 +145,9 @@ class Log:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {f"ch/{k}": v for k, v in self.channels.items()}
-        np.savez_compressed(path, time=self.time, meta=np.array(json.dumps(self.meta)), **arrays)
+        # each channel's width, so that a file whose channel was changed later is refused on load, not misread
+        meta = self.meta | {"widths": {k: int(v.shape[1]) for k, v in self.channels.items()}}
+        np.savez_compressed(path, time=self.time, meta=np.array(json.dumps(meta)), **arrays)
         return path
 
     @classmethod
@@ -170,9 +172,13 @@ class Log:
             raise ConfigError(f"{path}: not a readable lomanip log ({' '.join(str(e).split()) or type(e).__name__})") from e
         if time.ndim != 1 or not isinstance(meta, dict):
             raise ConfigError(f"{path}: not a lomanip log (malformed time or meta)")
+        widths = meta.get("widths", {}) if isinstance(meta.get("widths"), dict) else {}
         for name, values in channels.items():
             if values.ndim != 2 or values.shape[0] != time.size:
                 raise ConfigError(f"{path}: channel {name!r} has shape {values.shape}, expected ({time.size}, n)")
+            if name in widths and values.shape[1] != widths[name]:
+                raise ConfigError(f"{path}: channel {name!r} has {values.shape[1]} columns, but {widths[name]} when "
+                                  "the log was written (the file was changed)")
         return cls(time=time, channels=channels, meta=meta)
 
     def require(self, names, what: str, path: str | Path = "log") -> None:

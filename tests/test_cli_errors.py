@@ -178,6 +178,8 @@ CASES = [
     ("plot-truncated", ["plot", "logs/truncated"], "logs/truncated/log.npz: not a readable lomanip log"),
     ("plot-corrupt", ["plot", "logs/corrupt"], "logs/corrupt/log.npz: not a readable lomanip log"),
     ("plot-foreign", ["plot", "logs/foreign"], "logs/foreign/log.npz: not a lomanip log"),
+    ("plot-narrowed-channel", ["plot", "logs/narrow"], "logs/narrow/log.npz: channel 'est.com' has 1 columns"),
+    ("compare-narrowed-channel", ["compare", "runs/ok", "logs/narrow", "--out", "c.png"], "channel 'est.com' has 1"),
     ("compare-labels", ["compare", "runs/ok", "runs/ok", "--labels", "a"], "--labels: 1 labels for 2 runs"),
     ("compare-plan-log", ["compare", "runs/ok", "runs/plan", "--out", "c.png"], "runs/plan: lomanip compare needs"),
     ("compare-missing", ["compare", "runs/ok", "nowhere", "--out", "c.png"], "nowhere: no such log"),
@@ -213,6 +215,11 @@ def workdir(tmp_path_factory):
     (root / "logs" / "truncated" / "log.npz").write_bytes(good[: len(good) // 2])
     (root / "logs" / "corrupt" / "log.npz").write_bytes(os.urandom(4096))
     np.savez(root / "logs" / "foreign" / "log.npz", a=np.zeros(3))
+    (root / "logs" / "narrow").mkdir()
+    with np.load(root / "runs" / "ok" / "log.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["ch/est.com"] = arrays["ch/est.com"][:, :1]  # a file changed after it was written
+    np.savez(root / "logs" / "narrow" / "log.npz", **arrays)
     return root
 
 

@@ -40,6 +40,7 @@ MODEL_FILES = {
     "truncated_urdf.yaml": _robot(file="truncated.urdf"),
     "massless_urdf.yaml": _robot(file="massless.urdf"),
     "negative_mass_urdf.yaml": _robot(file="negative.urdf"),
+    "bad_inertia_urdf.yaml": _robot(file="bad_inertia.urdf"),
     "empty_model.yaml": "",
     "syntax_model.yaml": "urdf: {file: [\n",
     "unknown_field.yaml": _with("wings", 2),
@@ -74,6 +75,8 @@ CASES = [
     ("model-urdf-massless", [*PLAN, "--set", "robot.name=models/massless_urdf.yaml"], "the URDF's links have no mass"),
     ("model-urdf-negative-mass", [*PLAN, "--set", "robot.name=models/negative_mass_urdf.yaml"],
      "urdf: link 'PELVIS_S' of the URDF has the mass '-5'"),
+    ("model-urdf-inertia", [*PLAN, "--set", "robot.name=models/bad_inertia_urdf.yaml"],
+     "link 'PELVIS_S' of the URDF: its inertia: must satisfy the triangle inequality"),
     ("model-empty", [*PLAN, "--set", "robot.name=models/empty_model.yaml"], "models/empty_model.yaml: is empty"),
     ("model-syntax", [*PLAN, "--set", "robot.name=models/syntax_model.yaml"], "YAML syntax error at line 2"),
     ("model-unknown-field", [*PLAN, "--set", "robot.name=models/unknown_field.yaml"], "wings: unknown field"),
@@ -107,6 +110,9 @@ def workdir(tmp_path_factory):
     (root / "models" / "massless.urdf").write_text(re.sub(r'<mass value="[^"]*"', '<mass value="0"', text))
     (root / "models" / "negative.urdf").write_text(re.sub(r'(<link name="PELVIS_S">.*?<mass value=")[^"]*"',
                                                           r'\g<1>-5"', text, count=1, flags=re.S))
+    (root / "models" / "bad_inertia.urdf").write_text(re.sub(
+        r'(<link name="PELVIS_S">.*?)<inertia [^>]*/>', r'\g<1><inertia ixx="1" iyy="1" izz="10" ixy="0" ixz="0" iyz="0"/>',
+        text, count=1, flags=re.S))
     for name, text in SCENARIOS.items():
         (root / "s" / name).write_text(text)
     (root / "chain").mkdir()

@@ -99,3 +99,17 @@ def test_a_saved_log_reads_the_same(tmp_path):
     loaded = Log.load(log.save(tmp_path / "log.npz"))
     np.testing.assert_array_equal(loaded.ref.left_foot_pose, log.ref.left_foot_pose)
     np.testing.assert_array_equal(loaded.hand_wrenches()[2], log.hand_wrenches()[2])
+
+
+def test_a_log_whose_channel_was_changed_after_it_was_written_is_refused(tmp_path):
+    """The log records each channel's width when written: a file whose channel was cut later is a ConfigError
+    naming it (plotting it once indexed past its columns: exit 1)."""
+    from lomanip.config.schema import ConfigError
+
+    path = small_log().save(tmp_path / "log.npz")
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["ch/nested.inner.value"] = arrays["ch/nested.inner.value"][:, :1]
+    np.savez(path, **arrays)
+    with pytest.raises(ConfigError, match=r"channel 'nested.inner.value' has 1 columns, but 3 when the log was"):
+        Log.load(path)

@@ -24,14 +24,19 @@ def inertia_matrix(v) -> np.ndarray:
     return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
 
 
-def check_inertia(path: str, v) -> None:
-    """``v`` [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] is a body's inertia about its CoM: positive definite, and its principal
-    moments satisfy the triangle inequality (each at most the sum of the other two: Ixx + Iyy >= Izz and so on, as
-    Ixx + Iyy - Izz = 2 sum m z^2), as Drake's SpatialInertia requires."""
+def check_inertia(path: str, v, singular: bool = False) -> None:
+    """``v`` [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] is a body's inertia about its CoM: positive definite (``singular``:
+    semi-definite, as a URDF's point masses and massless frames are), and its principal moments satisfy the triangle
+    inequality (each at most the sum of the other two: Ixx + Iyy >= Izz and so on, as Ixx + Iyy - Izz = 2 sum m z^2),
+    as Drake's SpatialInertia requires."""
     moments = np.linalg.eigvalsh(inertia_matrix(v))
     shown = ", ".join(f"{m:.4g}" for m in moments)
-    require(moments[0] > 0.0, path, f"must be positive definite (its principal moments [{shown}] kg m^2 must all be "
-            "> 0)", v)
+    if singular:
+        require(moments[0] >= -INERTIA_TOLERANCE * max(moments[2], 0.0), path, f"must be positive semi-definite (its "
+                f"principal moments [{shown}] kg m^2 must be >= 0)", v)
+    else:
+        require(moments[0] > 0.0, path, f"must be positive definite (its principal moments [{shown}] kg m^2 must "
+                "all be > 0)", v)
     a, b, c = moments
     require(a + b >= c * (1.0 - INERTIA_TOLERANCE), path, f"must satisfy the triangle inequality (each principal "
             f"moment at most the sum of the other two, as Ixx + Iyy >= Izz): {a:.4g} + {b:.4g} < {c:.4g} kg m^2", v)

@@ -17,6 +17,7 @@ import xml.etree.ElementTree as ET
 from pydrake.common.yaml import yaml_load_typed
 
 from lomanip.config.models import RobotModel
+from lomanip.config.objects import check_inertia
 from lomanip.config.schema import ConfigError
 from lomanip.layouts import FEET, HANDS
 from lomanip.robot.model import model_key, urdf_path
@@ -134,9 +135,20 @@ def _edited_urdf(model_yaml: str, where: str, src: str) -> str:
 
 
 def _check_masses(root, bad) -> None:
-    """Every link's mass finite and >= 0, and the robot's > 0 (the LIPM's mass: a robot of no mass has no ZMP)."""
+    """Every link's mass finite and >= 0 and its inertia a body's (``check_inertia``, semi-definite allowed), and the
+    robot's mass > 0 (the LIPM's mass: a robot of no mass has no ZMP)."""
     total = 0.0
     for link in root.findall("link"):
+        inertia = link.find("inertial/inertia")
+        if inertia is not None:
+            try:
+                values = [float(inertia.get(k, "0")) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")]
+            except ValueError:
+                bad("urdf", f"link {link.get('name')!r} of the URDF: its inertia is not six numbers")
+            try:
+                check_inertia(f"link {link.get('name')!r} of the URDF: its inertia", values, singular=True)
+            except ConfigError as e:
+                bad("urdf", str(e))
         mass = link.find("inertial/mass")
         if mass is None:
             continue

@@ -15,6 +15,7 @@ target is missing. Another live process's staging is never touched.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -176,9 +177,10 @@ class OutputDir:
 
     def __enter__(self) -> "OutputDir":
         parent = self.target.absolute().parent
-        parent.mkdir(parents=True, exist_ok=True)
-        clean_stale_staging(parent)
-        self.path = Path(tempfile.mkdtemp(prefix=staging_prefix(self.target, "partial"), dir=parent))
+        with creating(self.target):
+            parent.mkdir(parents=True, exist_ok=True)
+            clean_stale_staging(parent)
+            self.path = Path(tempfile.mkdtemp(prefix=staging_prefix(self.target, "partial"), dir=parent))
         return self
 
     def commit(self) -> Path:
@@ -207,11 +209,22 @@ def _umask() -> int:
     return mask
 
 
+@contextlib.contextmanager
+def creating(path: Path, flag: str = "--out"):
+    """Creating the folders and the staged file or folder of the output ``path``: an OSError there (a file system
+    that refuses what its permissions allow, e.g. /proc) is the output's, a ConfigError naming it."""
+    try:
+        yield
+    except OSError as e:
+        raise ConfigError(f"{flag} {path}: cannot be written there ({e.strerror or type(e).__name__})") from None
+
+
 def replace_file(write, path: str | Path) -> Path:
     """``write(tmp_path)`` to a temporary file beside ``path``, then move it to ``path`` in one step."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    with creating(path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
         write(Path(tmp))

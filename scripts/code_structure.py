@@ -7,7 +7,8 @@ up a layer, imports inside functions, and its longest functions.
 Reads the ``lomanip`` package of DIR (default: this checkout) as text (``ast``; nothing is imported or run). The
 layers, lowest first, are ``LAYERS`` below (docs/design.md, "Library modules"): a module may import modules of its own
 layer or of lower ones, never of a higher one. ``tests/test_structure.py`` asserts that there is no cycle, no upward
-import and no function-local import but of the optional dependencies (``OPTIONAL``).
+import and no function-local import but of the optional dependencies (``OPTIONAL``) and the entry point's
+(``DEFERRED``).
 
 Exit status: 0 clean, 1 a cycle, an upward import or a function-local import was found.
 """
@@ -39,6 +40,9 @@ LAYERS = [
     ("command line", ["lomanip.cli", "lomanip"]),
 ]
 OPTIONAL = ("dask", "distributed", "pandas", "pyarrow")  # the ``sweep`` extra: imported where it is needed
+# the command's entry point imports the command line inside its main, so that a signal during those imports is
+# handled (lomanip.entry): the one deferred import of the package's own
+DEFERRED = (("lomanip.entry", "lomanip.cli"),)
 
 
 @dataclass(frozen=True)
@@ -146,7 +150,7 @@ def upward(edges: list[Import]) -> list[Import]:
 
 
 def function_local(edges: list[Import]) -> list[Import]:
-    return [e for e in edges if e.local and e.target not in OPTIONAL]
+    return [e for e in edges if e.local and e.target not in OPTIONAL and (e.module, e.target) not in DEFERRED]
 
 
 def longest_functions(root: Path, n: int) -> list[tuple[int, str]]:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from lomanip.config.schema import ConfigError, require
 from lomanip.diagram.closed_loop import DIVERGED
-from lomanip.outputs import check_output_dir, replace_file
+from lomanip.outputs import check_output_dir, creating, replace_file
 from lomanip.sweep import table as tbl
 from lomanip.sweep.runs import Run, expand, load_spec
 from lomanip.sweep.task import SINGLE_THREAD_ENV, run_task
@@ -278,7 +278,8 @@ def run_sweep(spec_path: str | Path, out: str | Path, workers: int | None = None
     todo = [r for r in runs if r.config_hash not in rows]
     distributed = bool(todo) and scheduler != SYNCHRONOUS
     with _client(scheduler, workers, len(todo)) if distributed else contextlib.nullcontext() as client:
-        out.mkdir(parents=True, exist_ok=True)
+        with creating(out):
+            out.mkdir(parents=True, exist_ok=True)
         with _locked(out / tbl.LOCK):
             return _run_locked(spec, spec_path, runs, rows, todo, out, client, keep_logs, stop, on_row, echo)
 

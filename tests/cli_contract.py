@@ -12,6 +12,14 @@ CASE_FILES = ("test_cli_errors", "test_cli_errors_models", "test_cli_errors_stud
               "test_cli_errors_divergence")
 
 
+def write_files(folder: Path, files: dict[str, str]) -> Path:
+    """The files ``{name: text}`` of a case file's fixture written into ``folder`` (made if absent)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (folder / name).write_text(text)
+    return folder
+
+
 def snapshot(root: Path) -> dict:
     """Every path under ``root`` with whether it is a folder, its size and its modification time."""
     out = {}

@@ -16,7 +16,7 @@ import pytest
 import importlib
 
 import lomanip.cli
-from cli_contract import CASE_FILES, assert_refused, snapshot
+from cli_contract import CASE_FILES, assert_refused, snapshot, write_files
 from lomanip.cli import main
 
 STAND = ["run", "stand", "--quiet", "--no-plot"]
@@ -204,9 +204,7 @@ def workdir(tmp_path_factory):
         assert main(["plan", "plan_demo", "--duration", "0.5", "--out", "runs/plan"]) == 0
     finally:
         os.chdir(cwd)
-    (root / "y").mkdir()
-    for name, text in BAD_YAML.items():
-        (root / "y" / name).write_text(text)
+    write_files(root / "y", BAD_YAML)
     (root / "y" / "dir.yaml").mkdir()
     (root / "y" / "binary.yaml").write_bytes(b"duration: \xff\xfe\n")
     (root / "afile.txt").write_text("not a run\n")

@@ -7,7 +7,7 @@ import shutil
 import pytest
 import yaml
 
-from cli_contract import assert_refused
+from cli_contract import assert_refused, write_files
 from lomanip.config import MODELS_DIR
 from lomanip.config.scenario import MAX_BASE_DEPTH
 from lomanip.robot import load_robot_model, urdf_path
@@ -96,9 +96,7 @@ def workdir(tmp_path_factory):
     longer than allowed."""
     root = tmp_path_factory.mktemp("models")
     for folder in (root / "models", root / "s" / "models"):
-        folder.mkdir(parents=True)
-        for name, text in MODEL_FILES.items():
-            (folder / name).write_text(text)
+        write_files(folder, MODEL_FILES)
     jvrc = urdf_path(load_robot_model("jvrc1"))
     shutil.copy(jvrc, root / "models" / "robot.urdf")
     shutil.copy(jvrc, root / "outside.urdf")
@@ -113,8 +111,7 @@ def workdir(tmp_path_factory):
     (root / "models" / "bad_inertia.urdf").write_text(re.sub(
         r'(<link name="PELVIS_S">.*?)<inertia [^>]*/>', r'\g<1><inertia ixx="1" iyy="1" izz="10" ixy="0" ixz="0" iyz="0"/>',
         text, count=1, flags=re.S))
-    for name, text in SCENARIOS.items():
-        (root / "s" / name).write_text(text)
+    write_files(root / "s", SCENARIOS)
     (root / "chain").mkdir()
     (root / "chain" / "c0.yaml").write_text("base: stand\n")
     for i in range(1, MAX_BASE_DEPTH + 4):

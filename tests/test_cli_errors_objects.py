@@ -6,7 +6,7 @@ file) and writes nothing."""
 import pytest
 import yaml
 
-from cli_contract import assert_refused
+from cli_contract import assert_refused, write_files
 from lomanip.config import MODELS_DIR
 
 CART = "[2, 0.65, 0, 0], [4, 0.78, 0, 0]"
@@ -109,9 +109,7 @@ CASES = [
 def objdir(tmp_path_factory):
     """A folder with the scenario and model files of the cases."""
     root = tmp_path_factory.mktemp("cli_objects")
-    (root / "y").mkdir()
-    for name, text in FILES.items():
-        (root / "y" / name).write_text(text)
+    write_files(root / "y", FILES)
     return root
 
 

@@ -17,7 +17,7 @@ import pytest
 pd = pytest.importorskip("pandas")
 pytest.importorskip("distributed")
 
-from cli_contract import assert_refused  # noqa: E402
+from cli_contract import assert_refused, write_files  # noqa: E402
 from lomanip.cli import main  # noqa: E402
 from lomanip.config.schema import ConfigError  # noqa: E402
 from lomanip.sweep.runs import study_metrics  # noqa: E402
@@ -176,9 +176,7 @@ def workdir(tmp_path_factory):
     (root / "notes" / "notes.txt").write_text("mine\n")
     (root / "afile.txt").write_text("not a study\n")
     (root / "adir.png").mkdir()
-    (root / "s").mkdir()
-    for name, text in SPECS.items():
-        (root / "s" / name).write_text(text)
+    write_files(root / "s", SPECS)
     return root
 
 

@@ -36,7 +36,7 @@ from lomanip.config.objects import MOTION_FIELDS, ObjectConfig, ObjectParamsConf
 from lomanip.config.scenario import ScenarioConfig
 from lomanip.config.schema import ConfigError, Section, require, section_data
 from lomanip.layouts import HANDS
-from lomanip.objects.floor import regions_of, supported
+from lomanip.objects.floor import regions_of, supported, world_points
 from lomanip.objects.planning import WaypointTrajectory, follow_footsteps, follow_midpoint, planar_to_pose, yaw_of_deg
 
 
@@ -267,8 +267,8 @@ class ManipulatedObject:
         if ok.all():
             return
         k, j = np.argwhere(~ok)[0]
-        c, s = np.cos(pose[k, 5]), np.sin(pose[k, 5])
-        at = pose[k, :2] + np.array([c * points[j, 0] - s * points[j, 1], s * points[j, 0] + c * points[j, 1]])
+        px, py = world_points(pose[k:k + 1], points[j:j + 1])
+        at = np.array([px[0, 0], py[0, 0]])
         where = [round(float(pose[k, 0]), 3), round(float(pose[k, 1]), 3), round(float(np.degrees(pose[k, 5])), 1)]
         raise ConfigError(
             f"floor.regions: no floor region or terrain under the {self.kind}'s floor contact {j} at "
